@@ -1,0 +1,120 @@
+cmake_minimum_required(VERSION 3.20)
+project(moth VERSION 0.1.0
+        DESCRIPTION "Header-mostly C++20 library for detecting and tracking moving objects"
+        LANGUAGES CXX)
+
+# Tests, examples and benchmarks default on only when moth is the top-level project (STYLE 22).
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(MOTH_MASTER_PROJECT ON)
+else()
+  set(MOTH_MASTER_PROJECT OFF)
+endif()
+
+option(MOTH_BUILD_TESTS "Build moth's unit tests" ${MOTH_MASTER_PROJECT})
+option(MOTH_BUILD_EXAMPLES "Build moth's examples" ${MOTH_MASTER_PROJECT})
+option(MOTH_BUILD_BENCHMARKS "Build moth's micro-benchmarks" ${MOTH_MASTER_PROJECT})
+option(MOTH_BUILD_TOOLS "Build moth::tools (metrics, file formats) and the command-line tools" ON)
+option(MOTH_WARNINGS_AS_ERRORS "Treat warnings in moth's own targets as errors" ${MOTH_MASTER_PROJECT})
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(MothHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# Optional adapters: ON when found, or forced with -DMOTH_WITH_<X>=ON (then required) / OFF.
+moth_optional_dependency(PCL      PCL 1.10 COMPONENTS common io filters search kdtree segmentation)
+moth_optional_dependency(OPENCV   OpenCV 4 COMPONENTS core imgproc imgcodecs)
+moth_optional_dependency(OCTOMAP  octomap)
+
+# ---------------------------------------------------------------------------------------------
+# Library targets
+# ---------------------------------------------------------------------------------------------
+set(MOTH_COMPONENTS core)
+
+add_library(moth_core INTERFACE)
+add_library(moth::core ALIAS moth_core)
+set_target_properties(moth_core PROPERTIES EXPORT_NAME core)
+target_include_directories(moth_core INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(moth_core INTERFACE cxx_std_20)
+target_link_libraries(moth_core INTERFACE Eigen3::Eigen)
+
+if(MOTH_WITH_PCL)
+  add_library(moth_pcl INTERFACE)
+  add_library(moth::pcl ALIAS moth_pcl)
+  set_target_properties(moth_pcl PROPERTIES EXPORT_NAME pcl)
+  target_link_libraries(moth_pcl INTERFACE moth_core ${PCL_LIBRARIES})
+  target_include_directories(moth_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+  list(APPEND MOTH_COMPONENTS pcl)
+endif()
+
+if(MOTH_WITH_OPENCV)
+  add_library(moth_opencv INTERFACE)
+  add_library(moth::opencv ALIAS moth_opencv)
+  set_target_properties(moth_opencv PROPERTIES EXPORT_NAME opencv)
+  target_link_libraries(moth_opencv INTERFACE moth_core opencv_core opencv_imgproc opencv_imgcodecs)
+  list(APPEND MOTH_COMPONENTS opencv)
+endif()
+
+if(MOTH_WITH_OCTOMAP)
+  add_library(moth_octomap INTERFACE)
+  add_library(moth::octomap ALIAS moth_octomap)
+  set_target_properties(moth_octomap PROPERTIES EXPORT_NAME octomap)
+  target_link_libraries(moth_octomap INTERFACE moth_core ${OCTOMAP_LIBRARIES})
+  target_include_directories(moth_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
+  list(APPEND MOTH_COMPONENTS octomap)
+endif()
+
+if(MOTH_BUILD_TOOLS)
+  add_subdirectory(src)
+  list(APPEND MOTH_COMPONENTS tools)
+endif()
+
+add_library(moth_all INTERFACE)
+add_library(moth::moth ALIAS moth_all)
+set_target_properties(moth_all PROPERTIES EXPORT_NAME moth)
+foreach(component IN LISTS MOTH_COMPONENTS)
+  target_link_libraries(moth_all INTERFACE moth_${component})
+endforeach()
+
+# ---------------------------------------------------------------------------------------------
+# Install + package config (STYLE 21, 23)
+# ---------------------------------------------------------------------------------------------
+install(DIRECTORY include/moth DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(MOTH_EXPORT_TARGETS moth_core moth_all)
+foreach(component IN LISTS MOTH_COMPONENTS)
+  if(NOT component STREQUAL "core")
+    list(APPEND MOTH_EXPORT_TARGETS moth_${component})
+  endif()
+endforeach()
+install(TARGETS ${MOTH_EXPORT_TARGETS} EXPORT mothTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(MOTH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/moth)
+install(EXPORT mothTargets NAMESPACE moth:: DESTINATION ${MOTH_CMAKE_DIR})
+configure_package_config_file(cmake/mothConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/mothConfig.cmake INSTALL_DESTINATION ${MOTH_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/mothConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+install(FILES ${PROJECT_BINARY_DIR}/mothConfig.cmake ${PROJECT_BINARY_DIR}/mothConfigVersion.cmake
+        DESTINATION ${MOTH_CMAKE_DIR})
+
+# ---------------------------------------------------------------------------------------------
+# Tests, examples, benchmarks
+# ---------------------------------------------------------------------------------------------
+if(MOTH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MOTH_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(MOTH_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+message(STATUS "moth ${PROJECT_VERSION}: components ${MOTH_COMPONENTS}")

@@ -1,0 +1,55 @@
+#pragma once
+/// \file
+/// The tracker's output record: one object's estimated state at one instant.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string_view>
+
+#include "moth/core/timestamp.hpp"
+#include "moth/core/types.hpp"
+#include "moth/geometry/box2.hpp"
+#include "moth/geometry/box3.hpp"
+
+namespace moth {
+
+/// Where a track is in its life. Trackers move tracks `kTentative → kConfirmed`, may mark a
+/// confirmed track `kCoasting` while it is predicted without measurements, and end with
+/// `kDeleted`; a deleted id is never handed out again.
+enum class TrackStatus { kTentative, kConfirmed, kCoasting, kDeleted };
+
+[[nodiscard]] constexpr std::string_view to_string(TrackStatus s) noexcept {
+  switch (s) {
+    case TrackStatus::kTentative: return "tentative";
+    case TrackStatus::kConfirmed: return "confirmed";
+    case TrackStatus::kCoasting: return "coasting";
+    case TrackStatus::kDeleted: return "deleted";
+  }
+  return "unknown";
+}
+
+/// A track: id, filter state and covariance, label and bookkeeping.
+///
+/// \tparam StateDim the motion filter's state size (e.g. 4 for 2D constant velocity:
+///         x, y, vx, vy), or `Eigen::Dynamic`. The first 2 or 3 state entries are the position in
+///         the tracking frame, metres, for every filter moth ships.
+template <int StateDim = Eigen::Dynamic>
+struct Track {
+  using State = Eigen::Matrix<double, StateDim, 1>;
+  using Covariance = Eigen::Matrix<double, StateDim, StateDim>;
+
+  TrackId id = kNoTrack;
+  State state{};
+  Covariance covariance{};
+  ClassId label = kUnknownClass;   ///< Majority label over recent observations.
+  TrackStatus status = TrackStatus::kTentative;
+  int age = 0;        ///< Frames since the track was born.
+  int hits = 0;       ///< Frames with an associated detection.
+  int misses = 0;     ///< Consecutive frames without one.
+  double score = 0.0; ///< Confidence of the track (policy-defined, e.g. mean detection score).
+  Timestamp stamp{};  ///< Time the state refers to.
+  std::optional<Box3> box;        ///< Box of the last associated detection, moved with the state.
+  std::optional<Box2> image_box;  ///< Image box of the last associated detection.
+};
+
+}  // namespace moth

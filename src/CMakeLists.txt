@@ -1,0 +1,25 @@
+# moth::tools: the non-template code (metrics, file formats), and the command-line tools.
+# Library sources are every src/<area>/*.cpp except src/tools/, whose files are one program each.
+file(GLOB MOTH_TOOLS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
+list(FILTER MOTH_TOOLS_SOURCES EXCLUDE REGEX "/src/tools/")
+
+add_library(moth_tools STATIC ${MOTH_TOOLS_SOURCES})
+add_library(moth::tools ALIAS moth_tools)
+set_target_properties(moth_tools PROPERTIES EXPORT_NAME tools OUTPUT_NAME moth_tools
+                      POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(moth_tools PUBLIC moth_core)
+moth_set_warnings(moth_tools)
+
+file(GLOB MOTH_TOOL_PROGRAMS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
+foreach(program IN LISTS MOTH_TOOL_PROGRAMS)
+  get_filename_component(name ${program} NAME_WE)
+  string(REPLACE "_" "-" exe ${name})
+  add_executable(${exe} ${program})
+  target_link_libraries(${exe} PRIVATE moth_tools)
+  if(TARGET moth_opencv)
+    target_link_libraries(${exe} PRIVATE moth_opencv)
+    target_compile_definitions(${exe} PRIVATE MOTH_HAVE_OPENCV=1)
+  endif()
+  moth_set_warnings(${exe})
+  install(TARGETS ${exe} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endforeach()

@@ -1,0 +1,51 @@
+# Every public header must compile on its own: one generated translation unit per header,
+# grouped by the adapter it needs. Compile-fail tests check that misuse of a concept gives its
+# readable message.
+file(GLOB_RECURSE MOTH_PUBLIC_HEADERS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
+     ${PROJECT_SOURCE_DIR}/include/moth/*.hpp)
+
+set(groups core pcl opencv octomap tools)
+foreach(group IN LISTS groups)
+  set(group_sources_${group})
+endforeach()
+foreach(header IN LISTS MOTH_PUBLIC_HEADERS)
+  if(header MATCHES "^moth/(pcl|opencv|octomap)/")
+    set(group ${CMAKE_MATCH_1})
+  elseif(header MATCHES "^moth/(eval|io)/")
+    set(group tools)
+  else()
+    set(group core)
+  endif()
+  string(MAKE_C_IDENTIFIER ${header} id)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/self_contained/${id}.cpp)
+  if(NOT EXISTS ${tu})
+    file(WRITE ${tu} "#include <${header}>\n#include <${header}>  // include guard works\n")
+  endif()
+  list(APPEND group_sources_${group} ${tu})
+endforeach()
+
+foreach(group IN LISTS groups)
+  if(group_sources_${group} AND TARGET moth_${group})
+    add_library(moth_header_check_${group} OBJECT ${group_sources_${group}})
+    target_link_libraries(moth_header_check_${group} PRIVATE moth_${group})
+    moth_set_warnings(moth_header_check_${group})
+    add_dependencies(moth_test_core moth_header_check_${group})
+  endif()
+endforeach()
+
+# Compile-fail tests: tests/compile_fail/<name>.cpp must fail to compile, and the compiler's
+# output must contain the text on its first line after "// expect: ".
+get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+file(GLOB compile_fail_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/compile_fail/*.cpp)
+foreach(source IN LISTS compile_fail_sources)
+  get_filename_component(name ${source} NAME_WE)
+  file(STRINGS ${source} expect_line REGEX "^// expect: ")
+  string(REGEX REPLACE "^// expect: " "" expect "${expect_line}")
+  set(include_flags -I${PROJECT_SOURCE_DIR}/include)
+  foreach(dir IN LISTS eigen_includes)
+    list(APPEND include_flags -isystem ${dir})
+  endforeach()
+  add_test(NAME compile_fail.${name}
+           COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only ${include_flags} ${source})
+  set_tests_properties(compile_fail.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${expect}")
+endforeach()
