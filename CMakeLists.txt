@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.20)
 project(moth VERSION 0.1.0
         DESCRIPTION "Header-mostly C++20 library for detecting and tracking moving objects"
-        LANGUAGES CXX)
+        LANGUAGES C CXX)  # C only so that FindMPI works for Debian's VTK (see below)
 
 # Tests, examples and benchmarks default on only when moth is the top-level project (STYLE 22).
 if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
@@ -24,7 +24,8 @@ include(MothHelpers)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 # Optional adapters: ON when found, or forced with -DMOTH_WITH_<X>=ON (then required) / OFF.
-moth_optional_dependency(PCL      PCL 1.10 COMPONENTS common io filters search kdtree segmentation)
+include(MothMpiWorkaround)  # Debian's VTK (found by PCL's config) needs MPI::MPI_C defined
+moth_optional_dependency(PCL      PCL 1.10 COMPONENTS common filters search kdtree segmentation sample_consensus)
 moth_optional_dependency(OPENCV   OpenCV 4 COMPONENTS core imgproc imgcodecs)
 moth_optional_dependency(OCTOMAP  octomap)
 
@@ -84,23 +85,22 @@ endforeach()
 # Install + package config (STYLE 21, 23)
 # ---------------------------------------------------------------------------------------------
 install(DIRECTORY include/moth DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-set(MOTH_EXPORT_TARGETS moth_core moth_all)
-foreach(component IN LISTS MOTH_COMPONENTS)
-  if(NOT component STREQUAL "core")
-    list(APPEND MOTH_EXPORT_TARGETS moth_${component})
-  endif()
-endforeach()
-install(TARGETS ${MOTH_EXPORT_TARGETS} EXPORT mothTargets
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# One export set per component, so a user who asks for COMPONENTS core never needs PCL/OpenCV.
+# moth::moth is not exported: the package config builds it from the components it loads.
 set(MOTH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/moth)
-install(EXPORT mothTargets NAMESPACE moth:: DESTINATION ${MOTH_CMAKE_DIR})
+foreach(component IN LISTS MOTH_COMPONENTS)
+  install(TARGETS moth_${component} EXPORT moth-${component}-targets
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(EXPORT moth-${component}-targets NAMESPACE moth:: DESTINATION ${MOTH_CMAKE_DIR})
+endforeach()
 configure_package_config_file(cmake/mothConfig.cmake.in
   ${PROJECT_BINARY_DIR}/mothConfig.cmake INSTALL_DESTINATION ${MOTH_CMAKE_DIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/mothConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
 install(FILES ${PROJECT_BINARY_DIR}/mothConfig.cmake ${PROJECT_BINARY_DIR}/mothConfigVersion.cmake
+              cmake/MothMpiWorkaround.cmake
         DESTINATION ${MOTH_CMAKE_DIR})
 
 # ---------------------------------------------------------------------------------------------

@@ -3,15 +3,17 @@
 # readable message.
 file(GLOB_RECURSE MOTH_PUBLIC_HEADERS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
      ${PROJECT_SOURCE_DIR}/include/moth/*.hpp)
+# impl/ headers hold template bodies included at the end of their public header; not standalone.
+list(FILTER MOTH_PUBLIC_HEADERS EXCLUDE REGEX "/impl/")
 
 set(groups core pcl opencv octomap tools)
 foreach(group IN LISTS groups)
   set(group_sources_${group})
 endforeach()
 foreach(header IN LISTS MOTH_PUBLIC_HEADERS)
-  if(header MATCHES "^moth/(pcl|opencv|octomap)/")
+  if(header MATCHES "^moth/(pcl|opencv|octomap)[/.]")
     set(group ${CMAKE_MATCH_1})
-  elseif(header MATCHES "^moth/(eval|io)/")
+  elseif(header MATCHES "^moth/(eval|io)[/.]")
     set(group tools)
   else()
     set(group core)
@@ -29,7 +31,6 @@ foreach(group IN LISTS groups)
     add_library(moth_header_check_${group} OBJECT ${group_sources_${group}})
     target_link_libraries(moth_header_check_${group} PRIVATE moth_${group})
     moth_set_warnings(moth_header_check_${group})
-    add_dependencies(moth_test_core moth_header_check_${group})
   endif()
 endforeach()
 

@@ -1,0 +1,4 @@
+#pragma once
+/// \file
+/// Facade for the OpenCV adapter (link moth::opencv).
+#include "moth/opencv/image_view.hpp"
