@@ -50,6 +50,9 @@ struct Track {
   Timestamp stamp{};  ///< Time the state refers to.
   std::optional<Box3> box;        ///< Box of the last associated detection, moved with the state.
   std::optional<Box2> image_box;  ///< Image box of the last associated detection.
+  /// Index of the detection associated in the frame this record was produced for, or -1
+  /// (lets callers carry per-detection payloads — masks, 2D boxes, descriptors — to the output).
+  int detection_index = -1;
 };
 
 }  // namespace moth
