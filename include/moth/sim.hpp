@@ -1,0 +1,22 @@
+#pragma once
+/// \file
+/// Facade of moth's scene simulator (`moth::sim`): deterministic randomness, primitives and ray
+/// casting, actors with ground truth, sensor rigs, depth/LiDAR/stereo sensor models and
+/// ready-made scenarios. Depends on moth's core and geometry and Eigen only.
+
+#include "moth/sim/actor.hpp"
+#include "moth/sim/ball.hpp"
+#include "moth/sim/depth_camera.hpp"
+#include "moth/sim/drone.hpp"
+#include "moth/sim/ground_truth.hpp"
+#include "moth/sim/lidar.hpp"
+#include "moth/sim/path.hpp"
+#include "moth/sim/person.hpp"
+#include "moth/sim/random.hpp"
+#include "moth/sim/rig.hpp"
+#include "moth/sim/robot_arm.hpp"
+#include "moth/sim/scenarios.hpp"
+#include "moth/sim/sensor.hpp"
+#include "moth/sim/shapes.hpp"
+#include "moth/sim/stereo.hpp"
+#include "moth/sim/world.hpp"
