@@ -23,8 +23,11 @@ endmacro()
 
 # Warnings for moth's own compiled targets (never put on INTERFACE targets users link).
 function(moth_set_warnings target)
+  # -Wmaybe-uninitialized is off: GCC 12 reports copies of disengaged std::optional<Eigen-based
+  # value> (Detection::box) as uninitialised reads depending on inlining; the sanitizer build
+  # and valgrind check real uninitialised reads instead.
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-    -Wno-sign-conversion)
+    -Wno-sign-conversion $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   if(MOTH_WARNINGS_AS_ERRORS)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -236,3 +236,47 @@ TEST(Tracker, BoxModelWithGiouCost) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Tracker, TwoStageAssociationKeepsTracksButNeverStartsThem) {
+  // Low-score detections (below 0.5) only feed tracks left unmatched by confident ones.
+  moth::TrackerParams params;
+  params.second_stage_below = 0.5;
+  params.second_stage_max_cost = 1.0;
+  auto tracker = make_tracker(1.0, lifecycle(1, 1, 0), params);
+  // A confident object whose detections turn weak from frame 3 on: the track survives.
+  for (int f = 0; f < 8; ++f) {
+    const double score = f < 3 ? 0.9 : 0.2;
+    std::vector<Det2> dets;
+    dets.push_back(det2(0.1 * f, 0, moth::classes::kPerson, score));
+    const auto& out = tracker.step(dets, at(f));
+    ASSERT_EQ(out.size(), 1u) << "frame " << f;
+    EXPECT_EQ(out[0].id, 0);
+  }
+  // A weak detection on its own starts nothing.
+  auto fresh = make_tracker(1.0, lifecycle(1, 1, 0), params);
+  std::vector<Det2> weak;
+  weak.push_back(det2(5, 5, moth::classes::kPerson, 0.2));
+  EXPECT_TRUE(fresh.step(weak, at(0)).empty());
+  EXPECT_EQ(fresh.num_live_tracks(), 0u);
+}
+
+TEST(Tracker, ReportsOnlyTracksAboveMinReportScore) {
+  moth::TrackerParams params;
+  params.min_report_score = 0.5;
+  params.score = moth::TrackScore::kMean;
+  auto tracker = make_tracker(1.0, lifecycle(1, 1, 3), params);
+  // Track A scores 0.9, track B 0.3: only A is reported, although both live.
+  for (int f = 0; f < 5; ++f) {
+    std::vector<Det2> dets;  // (push_back: GCC 12 warns falsely on initializer-list copies here)
+    dets.push_back(det2(0, 0, 0, 0.9));
+    dets.push_back(det2(5, 5, 0, 0.3));
+    const auto& out = tracker.step(dets, at(f));
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_NEAR(out[0].score, 0.9, 1e-12);
+    EXPECT_EQ(tracker.num_live_tracks(), 2u);
+  }
+}
+
+}  // namespace

@@ -55,6 +55,11 @@ struct TrackerParams {
   double min_birth_score = -std::numeric_limits<double>::infinity();
   TrackScore score = TrackScore::kMean;
   double score_ema_alpha = 0.3;  ///< in (0, 1], for `TrackScore::kEma`
+  /// Two-stage association (ByteTrack, Zhang et al. ECCV 2022): detections scoring below this
+  /// are associated only with the tracks left unmatched by the others, under
+  /// `second_stage_max_cost`, and never start a track. `-inf` (default) disables it.
+  double second_stage_below = -std::numeric_limits<double>::infinity();
+  double second_stage_max_cost = 1.0;
   /// Tracks whose score is below this are not reported (they live on and may rise above it):
   /// a tracker that knows its confidences reports only the tracks it believes in.
   double min_report_score = -std::numeric_limits<double>::infinity();
@@ -64,6 +69,10 @@ struct TrackerParams {
     if (label_window < 1) raise_invalid("TrackerParams: label_window = ", label_window, " must be >= 1");
     if (std::isnan(min_birth_score)) raise_invalid("TrackerParams: min_birth_score is NaN");
     if (std::isnan(min_report_score)) raise_invalid("TrackerParams: min_report_score is NaN");
+    if (std::isnan(second_stage_below)) raise_invalid("TrackerParams: second_stage_below is NaN");
+    if (!std::isfinite(second_stage_max_cost)) {
+      raise_invalid("TrackerParams: second_stage_max_cost = ", second_stage_max_cost, " must be finite");
+    }
     if (!(score_ema_alpha > 0.0 && score_ema_alpha <= 1.0)) {
       raise_invalid("TrackerParams: score_ema_alpha = ", score_ema_alpha, " must be in (0, 1]");
     }
@@ -146,17 +155,23 @@ class Tracker {
       }
     }
 
-    // 3. Associate.
-    Association assoc;
-    if (params_.per_label) {
-      row_labels_.resize(n);
-      col_labels_.resize(m);
-      for (int i = 0; i < n; ++i) row_labels_[i] = tracks_[i].record.label;
-      for (int j = 0; j < m; ++j) col_labels_[j] = detections[j].label;
-      assoc = assign_per_label(associator_, cost_matrix_, params_.max_cost, row_labels_, col_labels_);
-    } else {
-      assoc = associator_.assign(cost_matrix_, params_.max_cost);
+    // 3. Associate: all tracks with the confident detections, then (two-stage association, as
+    //    ByteTrack) the tracks left over with the low-score detections, which keep tracks alive
+    //    through weak stretches but never start one.
+    high_.clear();
+    low_.clear();
+    for (int j = 0; j < m; ++j) (detections[j].score >= params_.second_stage_below ? high_ : low_).push_back(j);
+    all_rows_.resize(n);
+    for (int i = 0; i < n; ++i) all_rows_[i] = i;
+    Association assoc = associate_subset(all_rows_, high_, detections, params_.max_cost);
+    if (!low_.empty() && !assoc.unmatched_tracks.empty()) {
+      const std::vector<int> rows = assoc.unmatched_tracks;
+      const Association second = associate_subset(rows, low_, detections, params_.second_stage_max_cost);
+      assoc.pairs.insert(assoc.pairs.end(), second.pairs.begin(), second.pairs.end());
+      assoc.unmatched_tracks = second.unmatched_tracks;
     }
+    // Low-score detections left unmatched start no track.
+    const std::vector<int> no_birth = low_;
 
     // 4. Update matched tracks; a failed update counts as a miss.
     for (Entry& e : tracks_) e.record.detection_index = -1;
@@ -168,6 +183,7 @@ class Tracker {
     // 5. Births.
     for (const int j : assoc.unmatched_detections) {
       if (!(detections[j].score >= params_.min_birth_score)) continue;
+      if (std::binary_search(no_birth.begin(), no_birth.end(), j)) continue;
       const auto [z, R] = measurer_.template measure<F>(detections[j]);
       Entry e{F(model_, z, R, t), TrackType{}, LabelVote(params_.label_window)};
       e.record.id = next_id_++;
@@ -256,6 +272,32 @@ class Tracker {
     }
   }
 
+  /// Associates tracks `rows` with detections `cols` (indices into the frame's cost matrix)
+  /// under `threshold`; the result uses the original indices. Unmatched detections are those
+  /// of `cols` only.
+  Association associate_subset(const std::vector<int>& rows, const std::vector<int>& cols,
+                               std::span<const Det> detections, double threshold) {
+    const int n = static_cast<int>(rows.size()), m = static_cast<int>(cols.size());
+    sub_.resize(n, m);
+    for (int b = 0; b < m; ++b)
+      for (int a = 0; a < n; ++a) sub_(a, b) = cost_matrix_(rows[a], cols[b]);
+    Association local;
+    if (params_.per_label) {
+      row_labels_.resize(n);
+      col_labels_.resize(m);
+      for (int a = 0; a < n; ++a) row_labels_[a] = tracks_[rows[a]].record.label;
+      for (int b = 0; b < m; ++b) col_labels_[b] = detections[cols[b]].label;
+      local = assign_per_label(associator_, sub_, threshold, row_labels_, col_labels_);
+    } else {
+      local = associator_.assign(sub_, threshold);
+    }
+    Association out;
+    for (const auto& [a, b] : local.pairs) out.pairs.emplace_back(rows[a], cols[b]);
+    for (const int a : local.unmatched_tracks) out.unmatched_tracks.push_back(rows[a]);
+    for (const int b : local.unmatched_detections) out.unmatched_detections.push_back(cols[b]);
+    return out;
+  }
+
   void record_hit(Entry& e, const Det& d, int j) {
     e.record.detection_index = j;
     e.vote.add(d.label);
@@ -292,6 +334,8 @@ class Tracker {
   std::vector<TrackType> reported_;
   Eigen::MatrixXd cost_matrix_;
   std::vector<ClassId> row_labels_, col_labels_;
+  std::vector<int> high_, low_, all_rows_;
+  Eigen::MatrixXd sub_;
   TrackId next_id_ = 0;
   Timestamp stamp_{};
   bool started_ = false;

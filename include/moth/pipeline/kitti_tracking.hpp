@@ -1,0 +1,98 @@
+#pragma once
+/// \file
+/// 3D multi-object tracking of KITTI detections (PointRCNN / AB3DMOT format) into KITTI tracking
+/// results: one `Tracker` per class over AB3DMOT's 10-state box filter, configurable per class
+/// (cost, threshold, associator, lifecycle, confidence policy). Part of `moth::tools`; the
+/// engine behind `moth-track`.
+
+#include <filesystem>
+#include <limits>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "moth/core/types.hpp"
+#include "moth/filter/box_constant_velocity.hpp"
+#include "moth/io/kitti.hpp"
+#include "moth/track/measurer.hpp"
+#include "moth/track/tracker.hpp"
+
+namespace moth {
+
+/// How tracks and detections are compared for association.
+enum class KittiMetric {
+  kGiou3d,       ///< cost 1 − GIoU 3D; `threshold` is the minimum GIoU (AB3DMOT Car: −0.2)
+  kIou3d,        ///< cost 1 − IoU 3D; `threshold` is the minimum IoU
+  kIouBev,       ///< cost 1 − BEV IoU; `threshold` is the minimum IoU
+  kDistance3d,   ///< cost = centre distance, metres; `threshold` is the maximum distance
+  kMahalanobis,  ///< cost = squared Mahalanobis distance; `threshold` is the gate probability
+};
+
+/// Which associator a class uses.
+enum class KittiAssociator { kHungarian, kGreedy, kGnn };
+
+/// Tracking parameters of one class.
+struct KittiClassConfig {
+  ClassId class_id = classes::kCar;
+  KittiMetric metric = KittiMetric::kGiou3d;
+  double threshold = -0.2;
+  KittiAssociator associator = KittiAssociator::kHungarian;
+  HitWindowLifecycle::Params lifecycle{3, 3, 2, 0, false};
+  /// Report tracks in the first `confirm_hits` frames of a sequence even before confirmation
+  /// (AB3DMOT's `frame_count <= min_hits` rule).
+  bool report_at_start = true;
+  TrackerParams tracker{};  ///< `max_cost` and `per_label` are set from the fields above
+  BoxConstantVelocity::Params motion{};
+  BoxMeasurer::Params measurement{};
+  double position_variance = 0.05;  ///< m², the detection's position covariance (isotropic)
+  /// Weight of the associated detection's own score in each result row's confidence:
+  /// `row = w · detection score + (1 − w) · track score` (coasting rows use the track score).
+  /// The track score decides reporting; the row confidence orders rows for recall sweeps.
+  double row_detection_weight = 0.0;
+  /// Detections scoring below this take part only in the second association stage (ByteTrack);
+  /// `-inf` disables the second stage.
+  double second_stage_below = -std::numeric_limits<double>::infinity();
+  /// `threshold` of the second stage (same units as `threshold`); NaN = same as `threshold`.
+  double second_stage_threshold = std::numeric_limits<double>::quiet_NaN();
+
+  void validate() const;
+};
+
+/// Tracking parameters for all classes.
+struct KittiTrackingConfig {
+  std::vector<KittiClassConfig> classes;  ///< Tracked classes, in output order.
+  double frame_rate_hz = 10.0;           ///< KITTI: 10 Hz
+
+  void validate() const;
+  /// The configuration of `class_id`, or nullptr.
+  [[nodiscard]] const KittiClassConfig* find(ClassId class_id) const;
+
+  /// AB3DMOT's published PointRCNN settings (Car: Hungarian, GIoU > −0.2, min_hits 3, max_age 2;
+  /// Pedestrian: greedy, GIoU > −0.4, 1, 4; Cyclist: Hungarian, distance < 2 m, 3, 4).
+  [[nodiscard]] static KittiTrackingConfig ab3dmot();
+  /// moth's defaults (tuned on the KITTI train split; see the tool's documentation).
+  [[nodiscard]] static KittiTrackingConfig defaults();
+};
+
+/// Parses a configuration: `key = value` lines, `#` comments, `[Car]` / `[Pedestrian]` /
+/// `[Cyclist]` sections; keys before the first section set `frame_rate` or `base`
+/// (`defaults` | `ab3dmot`, the configuration the file modifies). Throws `InvalidArgument`
+/// "<source>:<line>: <reason>" for unknown keys, bad values or unknown classes.
+[[nodiscard]] KittiTrackingConfig parse_kitti_tracking_config(std::string_view text,
+                                                              std::string_view source = "<text>");
+/// Reads a configuration file (see `parse_kitti_tracking_config`).
+[[nodiscard]] KittiTrackingConfig read_kitti_tracking_config(const std::filesystem::path& path);
+/// Writes `config` in the format `parse_kitti_tracking_config` reads.
+[[nodiscard]] std::string format_kitti_tracking_config(const KittiTrackingConfig& config);
+
+/// Tracks one sequence: `detections` of any classes (those not configured are ignored), frames
+/// `0 .. num_frames-1` at `frame_rate_hz`. Returns the result records of every class, frame by
+/// frame (classes in configuration order), with track ids unique within the sequence, each
+/// row's 2D box and alpha carried from the associated detection and the track's confidence as
+/// score. Throws `InvalidArgument` for a detection frame outside `[0, num_frames)`.
+[[nodiscard]] std::vector<io::KittiObject> track_kitti_sequence(
+    std::span<const io::KittiDetection> detections, int num_frames,
+    const KittiTrackingConfig& config);
+
+}  // namespace moth

@@ -1,0 +1,97 @@
+// The KITTI tracking pipeline behind moth-track: configuration format, and tracking of
+// synthetic detection streams with known identities.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <moth/io/kitti_box.hpp>
+#include <moth/pipeline/kitti_tracking.hpp>
+#include <set>
+
+namespace {
+
+moth::io::KittiDetection car_at(int frame, double x_cam, double z_cam, double score = 5.0,
+                                int type_id = 2) {
+  moth::io::KittiDetection d;
+  d.frame = frame;
+  d.type_id = type_id;
+  d.class_id = *moth::io::kitti_class_from_type_id(type_id);
+  d.box2d = moth::Box2::from_corners(100 + x_cam, 100, 200 + x_cam, 150);
+  d.score = score;
+  d.box3d = {1.5, 1.6, 3.9, x_cam, 1.7, z_cam, 0.1};
+  d.alpha = 0.05 * frame;
+  return d;
+}
+
+TEST(KittiTrackingConfig, FormatParseRoundTrip) {
+  for (const auto& cfg : {moth::KittiTrackingConfig::defaults(), moth::KittiTrackingConfig::ab3dmot()}) {
+    const std::string text = moth::format_kitti_tracking_config(cfg);
+    const auto back = moth::parse_kitti_tracking_config(text);
+    EXPECT_EQ(moth::format_kitti_tracking_config(back), text);
+    ASSERT_EQ(back.classes.size(), cfg.classes.size());
+  }
+}
+
+TEST(KittiTrackingConfig, EditsAndErrorsNameTheLine) {
+  const auto cfg = moth::parse_kitti_tracking_config(
+      "# tuned\nbase = ab3dmot\n[Car]\nthreshold = -0.3\nassociator = greedy  # faster\n", "my.cfg");
+  ASSERT_NE(cfg.find(moth::classes::kCar), nullptr);
+  EXPECT_DOUBLE_EQ(cfg.find(moth::classes::kCar)->threshold, -0.3);
+  EXPECT_EQ(cfg.find(moth::classes::kCar)->associator, moth::KittiAssociator::kGreedy);
+  auto expect_error = [](const char* text, const char* needle) {
+    try {
+      (void)moth::parse_kitti_tracking_config(text, "my.cfg");
+      FAIL() << "expected an error for: " << text;
+    } catch (const moth::InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error("[Car]\nthreshhold = 1\n", "my.cfg:2: unknown key 'threshhold'");
+  expect_error("[Car]\nmetric = iou9d\n", "my.cfg:2: 'metric' = 'iou9d' is not one of");
+  expect_error("[Truck]\n", "my.cfg:1: unknown class 'Truck'");
+  expect_error("[Car]\nconfirm_hits = x\n", "my.cfg:2: 'confirm_hits' needs an integer");
+  expect_error("[Car]\nthreshold = 3\n", "threshold");  // out of range for an overlap
+  expect_error("frame_rate = 0\n", "frame_rate_hz");
+  expect_error("[Car]\nmax_misses\n", "my.cfg:2: expected 'key = value'");
+}
+
+TEST(KittiTracking, TwoCarsAndAPedestrianKeepTheirIds) {
+  std::vector<moth::io::KittiDetection> dets;
+  const int frames = 40;
+  for (int f = 0; f < frames; ++f) {
+    dets.push_back(car_at(f, -4.0, 10.0 + 0.8 * f));  // driving away at 8 m/s
+    dets.push_back(car_at(f, 4.0, 40.0 - 0.5 * f));   // approaching at 5 m/s
+    if (f % 7 != 3) dets.push_back(car_at(f, 1.0, 15.0 + 0.1 * f, 4.0, 1));  // pedestrian, some misses
+  }
+  dets.push_back(car_at(20, 30.0, 30.0, 0.5));  // a one-off false positive
+  const auto rows = moth::track_kitti_sequence(dets, frames, moth::KittiTrackingConfig::defaults());
+  std::map<moth::TrackId, std::set<std::string>> types;
+  std::map<moth::TrackId, int> count;
+  int last_frame = -1;
+  for (const auto& r : rows) {
+    EXPECT_GE(r.frame, last_frame);  // frame order
+    last_frame = r.frame;
+    types[r.track_id].insert(r.type);
+    ++count[r.track_id];
+    ASSERT_TRUE(r.score.has_value());
+  }
+  EXPECT_EQ(types.size(), 3u) << "two cars and one pedestrian";
+  for (const auto& [id, t] : types) EXPECT_EQ(t.size(), 1u) << "a track changed class";
+  for (const auto& [id, n] : count) EXPECT_GE(n, frames - 8) << "track " << id << " fragmented";
+  // The 2D box and alpha come from the matched detection of that frame.
+  for (const auto& r : rows) {
+    const double x_shift = r.box2d.min.x() - 100.0;
+    EXPECT_TRUE(std::abs(x_shift + 4.0) < 1e-9 || std::abs(x_shift - 4.0) < 1e-9 || std::abs(x_shift - 1.0) < 1e-9);
+    EXPECT_NEAR(r.alpha, 0.05 * r.frame, 1e-12);
+  }
+}
+
+TEST(KittiTracking, BadInputIsRejected) {
+  std::vector<moth::io::KittiDetection> dets{car_at(5, 0, 10)};
+  EXPECT_THROW((void)moth::track_kitti_sequence(dets, 5, moth::KittiTrackingConfig::defaults()),
+               moth::InvalidArgument);  // frame 5 outside [0, 4]
+  EXPECT_THROW((void)moth::track_kitti_sequence(dets, -1, moth::KittiTrackingConfig::defaults()),
+               moth::InvalidArgument);
+  EXPECT_TRUE(moth::track_kitti_sequence({}, 10, moth::KittiTrackingConfig::defaults()).empty());
+}
+
+}  // namespace
