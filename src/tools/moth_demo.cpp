@@ -1,218 +1,171 @@
-// moth-demo: moth's main job on built-in data. Builds a simulated scenario, steps it, renders a
-// depth image from every rig per frame and prints a ground-truth summary with timings.
+// moth-demo: moth's main job on built-in data. People walk in a simulated room seen by a static
+// and a head-mounted rig; simulated detections (noise, misses, clutter) are tracked on the ground
+// plane and scored against ground truth. Prints the metrics table and writes a bird's-eye view
+// of ground truth vs tracks per rig (PNG, with OpenCV).
 //
-//   moth-demo [--scenario hmd|room|arm|drone] [--seed N] [--frames N] [--rate HZ] [--start S]
-
+//   moth-demo [--seed N] [--people N] [--duration S] [--rate HZ] [--out DIR] [--q Q] [--gate P]
 #include <charconv>
-#include <chrono>
-#include <cstdint>
+#include <cmath>
 #include <cstdio>
-#include <map>
+#include <filesystem>
 #include <string>
 #include <string_view>
-#include <system_error>
-#include <vector>
 
-#include "moth/io/class_names.hpp"
-#include "moth/sim.hpp"
+#include "moth/eval/hota.hpp"
+#include "moth/pipeline/sim_tracking.hpp"
+
+#ifdef MOTH_HAVE_OPENCV
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#endif
+
+namespace fs = std::filesystem;
 
 namespace {
 
-using moth::Timestamp;
-using Clock = std::chrono::steady_clock;
-
-void usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: moth-demo [--scenario hmd|room|arm|drone] [--seed N] [--frames N]\n"
-               "                 [--rate HZ] [--start SECONDS]\n"
-               "  --scenario  which built-in scene (default room: multi_person_room)\n"
-               "  --seed      scene seed, non-negative integer (default %llu)\n"
-               "  --frames    frames to simulate, 1..100000 (default 50)\n"
-               "  --rate      frames per second, (0, 1000] (default 5)\n"
-               "  --start     first frame time, s (default: scene start; hmd: when the headset\n"
-               "              rests on the table)\n",
-               static_cast<unsigned long long>(moth::sim::kDefaultSeed));
+void usage(std::FILE* to) {
+  std::fprintf(to,
+               "usage: moth-demo [--seed N] [--people N] [--duration S] [--rate HZ] [--out DIR]\n"
+               "  --seed      scene and noise seed (default 20240611)\n"
+               "  --people    people walking, 1..32 (default 4)\n"
+               "  --duration  seconds simulated (default 40)\n"
+               "  --rate      frames per second (default 5, the HoloLens 2 long-throw rate)\n"
+               "  --out       folder for the bird's-eye-view PNGs (default moth-demo-out)\n"
+               "  --q         tracker's acceleration spectral density, m^2/s^3 (default 1)\n"
+               "  --gate      chi-square gate probability of the Mahalanobis cost (default 0.999)\n");
 }
 
 template <class T>
-bool parse_number(std::string_view text, T& out) {
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, out);
-  return ec == std::errc() && ptr == end;
+bool parse(std::string_view s, T& out) {
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  return ec == std::errc() && p == s.data() + s.size();
 }
 
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+#ifdef MOTH_HAVE_OPENCV
+cv::Scalar colour(std::int64_t id) {
+  static const cv::Scalar kPalette[] = {{230, 25, 75},  {60, 180, 75},  {0, 130, 200}, {245, 130, 48},
+                                        {145, 30, 180}, {70, 240, 240}, {240, 50, 230}, {128, 128, 0},
+                                        {0, 128, 128},  {170, 110, 40}};
+  const auto& c = kPalette[static_cast<std::size_t>(id) % 10];
+  return {c[2], c[1], c[0]};  // RGB → BGR
 }
 
-struct ActorStats {
-  moth::ClassId class_id = moth::kUnknownClass;
-  std::map<std::string, int> frames_visible;
-  int frames_present = 0;
-  double path_length = 0.0;
-  double speed_sum = 0.0;
-  double height = 0.0;
-  bool has_last = false;
-  Eigen::Vector3d last = Eigen::Vector3d::Zero();
-};
+/// Bird's-eye view: ground truth thin and light, tracks thick, the rig's path dashed grey.
+void draw_bev(const moth::SimRigReport& rep, const Eigen::Vector2d& room, const fs::path& path) {
+  const int ppm = 80, margin = 40;  // pixels per metre
+  const int w = static_cast<int>(room.x() * ppm) + 2 * margin, h = static_cast<int>(room.y() * ppm) + 2 * margin + 40;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto px = [&](const Eigen::Vector2d& p) {  // world x right, y up
+    return cv::Point(margin + static_cast<int>(std::lround(p.x() * ppm)),
+                     h - 40 - margin - static_cast<int>(std::lround(p.y() * ppm)));
+  };
+  for (int x = 0; x <= static_cast<int>(room.x()); ++x)
+    cv::line(img, px({x, 0}), px({x, room.y()}), cv::Scalar(235, 235, 235), 1);
+  for (int y = 0; y <= static_cast<int>(room.y()); ++y)
+    cv::line(img, px({0, y}), px({room.x(), y}), cv::Scalar(235, 235, 235), 1);
+  cv::rectangle(img, px({0, 0}), px({room.x(), room.y()}), cv::Scalar(0, 0, 0), 2);
+  for (std::size_t i = 1; i < rep.rig_path.size(); i += 2)
+    cv::line(img, px(rep.rig_path[i - 1]), px(rep.rig_path[i]), cv::Scalar(150, 150, 150), 1);
+  if (!rep.rig_path.empty()) cv::circle(img, px(rep.rig_path.back()), 6, cv::Scalar(80, 80, 80), cv::FILLED);
+  for (const auto& [id, pts] : rep.truth) {
+    cv::Scalar c = colour(id) * 0.35 + cv::Scalar(255, 255, 255) * 0.65;
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+      if (pts[i].time - pts[i - 1].time > 0.5) continue;  // out of view in between
+      cv::line(img, px(pts[i - 1].position), px(pts[i].position), c, 6, cv::LINE_AA);
+    }
+  }
+  for (const auto& [id, pts] : rep.tracks) {
+    const cv::Scalar c = colour(id);
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+      if (pts[i].time - pts[i - 1].time > 0.5) continue;
+      cv::line(img, px(pts[i - 1].position), px(pts[i].position), c, 2, cv::LINE_AA);
+    }
+    if (!pts.empty()) {
+      cv::circle(img, px(pts.back().position), 4, c, cv::FILLED);
+      cv::putText(img, std::to_string(id), px(pts.back().position) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45, c, 1);
+    }
+  }
+  char caption[256];
+  std::snprintf(caption, sizeof caption, "rig '%s': ground truth (wide, light) vs tracks (thin, id)   HOTA %.1f  MOTA %.1f  IDF1 %.1f",
+                rep.rig.c_str(), 100 * moth::mean_over_alphas(rep.hota.hota), 100 * rep.clear.mota,
+                100 * rep.identity.idf1);
+  cv::putText(img, caption, cv::Point(margin, h - 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (!cv::imwrite(path.string(), img)) throw std::runtime_error("cannot write " + path.string());
+}
+#endif
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario_name = "room";
-  std::uint64_t seed = moth::sim::kDefaultSeed;
-  int frames = 50;
-  double rate = 5.0;
-  bool have_start = false;
-  double start = 0.0;
+  moth::SimTrackingOptions options;
+  fs::path out = "moth-demo-out";
   for (int i = 1; i < argc; ++i) {
-    const std::string_view arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
+    const std::string_view a = argv[i];
+    if (a == "--help" || a == "-h") {
       usage(stdout);
       return 0;
     }
     if (i + 1 >= argc) {
-      std::fprintf(stderr, "moth-demo: unknown option or missing value: %s\n", argv[i]);
+      std::fprintf(stderr, "moth-demo: %s needs a value\n", argv[i]);
       usage(stderr);
       return 2;
     }
-    const std::string_view value = argv[++i];
+    const std::string_view v = argv[++i];
     bool ok = true;
-    if (arg == "--scenario") {
-      scenario_name = std::string(value);
-      ok = scenario_name == "hmd" || scenario_name == "room" || scenario_name == "arm" || scenario_name == "drone";
-    } else if (arg == "--seed") {
-      ok = parse_number(value, seed);
-    } else if (arg == "--frames") {
-      ok = parse_number(value, frames) && frames >= 1 && frames <= 100000;
-    } else if (arg == "--rate") {
-      ok = parse_number(value, rate) && rate > 0.0 && rate <= 1000.0;
-    } else if (arg == "--start") {
-      ok = parse_number(value, start) && start >= 0.0 && start < 1e6;
-      have_start = true;
-    } else {
+    if (a == "--seed") ok = parse(v, options.seed);
+    else if (a == "--people") ok = parse(v, options.people);
+    else if (a == "--duration") ok = parse(v, options.duration);
+    else if (a == "--rate") ok = parse(v, options.rate_hz);
+    else if (a == "--out") out = std::string(v);
+    else if (a == "--q") ok = parse(v, options.acceleration_psd);
+    else if (a == "--gate") ok = parse(v, options.gate_probability);
+    else {
       std::fprintf(stderr, "moth-demo: unknown option %s\n", argv[i - 1]);
       usage(stderr);
       return 2;
     }
     if (!ok) {
       std::fprintf(stderr, "moth-demo: bad value for %s: '%s'\n", argv[i - 1], argv[i]);
-      usage(stderr);
       return 2;
     }
   }
-
-  using namespace moth::sim;
-  const auto t_build = Clock::now();
-  Scenario sc;
   try {
-    if (scenario_name == "hmd") {
-      sc = hmd_study_scene({.seed = seed});
-    } else if (scenario_name == "room") {
-      sc = multi_person_room({.seed = seed});
-    } else if (scenario_name == "arm") {
-      sc = robot_arm_cell({.seed = seed});
-    } else {
-      sc = drone_scene({.seed = seed});
+    std::printf("moth-demo: %d people walking for %.0f s in a 10 x 8 m room, %.1f Hz, seed %llu\n", options.people,
+                options.duration, options.rate_hz, static_cast<unsigned long long>(options.seed));
+    std::printf("  detector: simulated (range-dependent noise, misses when partly hidden, clutter)\n");
+    std::printf("  tracker:  2D constant-velocity KF, Mahalanobis chi2 gate, GNN, 3-of-5 confirmation\n\n");
+    const moth::SimTrackingReport report = moth::run_sim_tracking(options);
+    std::printf("%-7s %6s %6s %6s %6s %6s %5s %6s %7s | %-25s %-25s %-25s %6s\n", "rig", "HOTA", "DetA", "AssA",
+                "MOTA", "IDF1", "IDSW", "frags", "tracks", "error total mean/max (n)", "stationary mean/max (n)",
+                "moving mean/max (n)", "time");
+    for (const auto& r : report.rigs) {
+      const auto& p = r.position;
+      char tot[64], sta[64], mov[64];
+      std::snprintf(tot, sizeof tot, "%.3f / %.3f m (%lld)", p.total.mean, p.total.max, static_cast<long long>(p.total.count));
+      std::snprintf(sta, sizeof sta, "%.3f / %.3f m (%lld)", p.stationary.mean, p.stationary.max,
+                    static_cast<long long>(p.stationary.count));
+      std::snprintf(mov, sizeof mov, "%.3f / %.3f m (%lld)", p.moving.mean, p.moving.max, static_cast<long long>(p.moving.count));
+      std::printf("%-7s %6.1f %6.1f %6.1f %6.1f %6.1f %5lld %6lld %7zu | %-25s %-25s %-25s %5.2fs\n", r.rig.c_str(),
+                  100 * moth::mean_over_alphas(r.hota.hota), 100 * moth::mean_over_alphas(r.hota.det_a),
+                  100 * moth::mean_over_alphas(r.hota.ass_a), 100 * r.clear.mota, 100 * r.identity.idf1,
+                  static_cast<long long>(r.clear.id_switches), static_cast<long long>(r.clear.fragmentations),
+                  r.tracks.size(), tot, sta, mov, r.seconds);
     }
-  } catch (const moth::InvalidArgument& e) {
-    std::fprintf(stderr, "moth-demo: %s\n", e.what());
+    std::printf("\n(HOTA/CLEAR/IDF1 with similarity 1 - d/2 m; position errors planar, pairs within 1 m;\n"
+                " ground truth = people at least 10%% visible from the rig, by ray casting)\n");
+#ifdef MOTH_HAVE_OPENCV
+    fs::create_directories(out);
+    for (const auto& r : report.rigs) {
+      const fs::path png = out / ("bev_" + r.rig + ".png");
+      draw_bev(r, report.room_size, png);
+      std::printf("wrote %s\n", png.string().c_str());
+    }
+#else
+    std::printf("(built without OpenCV: no bird's-eye-view PNG)\n");
+#endif
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "moth-demo: error: %s\n", e.what());
     return 1;
   }
-  const double build_ms = ms_since(t_build);
-  if (!have_start) {
-    start = sc.begin.seconds();
-    // The HMD study's interesting part starts when the headset rests on the table.
-    const auto* hmd = std::get_if<HeadMountedRig>(&sc.rigs.front().rig.get());
-    if (hmd != nullptr && scenario_name == "hmd") start = hmd->static_from();
-  }
-  const DepthCamera camera(sc.camera);
-  std::printf("moth-demo: scenario %s, seed %llu, %d frames at %.3g Hz from t = %.2f s, camera %dx%d\n",
-              sc.name.c_str(), static_cast<unsigned long long>(seed), frames, rate, start,
-              sc.camera.width, sc.camera.height);
-  std::printf("world: %zu static elements, %zu actors, rigs:", sc.world.statics().size(),
-              sc.world.actors().size());
-  for (const auto& r : sc.rigs) std::printf(" %s", r.name.c_str());
-  std::printf(" (built in %.1f ms)\n\n", build_ms);
-
-  std::map<ActorId, ActorStats> stats;
-  std::map<std::string, std::vector<double>> render_ms;
-  double snapshot_ms = 0.0, truth_ms = 0.0;
-  Rng noise(seed ^ 0x5DEECE66Dull);
-
-  std::printf("%6s %8s", "frame", "t[s]");
-  for (const auto& r : sc.rigs) std::printf(" | %-8s valid%% actor_px visible", r.name.c_str());
-
-  std::printf("\n");
-  for (int k = 0; k < frames; ++k) {
-    const Timestamp t = Timestamp::from_seconds(start + k / rate);
-    auto t0 = Clock::now();
-    const Scene scene = sc.world.snapshot(t);
-    snapshot_ms += ms_since(t0);
-    t0 = Clock::now();
-    const auto gt = ground_truth(sc.world, t);
-    truth_ms += ms_since(t0);
-    for (const auto& g : gt) {
-      auto& s = stats[g.id];
-      s.class_id = g.class_id;
-      ++s.frames_present;
-      s.speed_sum += g.velocity.norm();
-      s.height = std::max(s.height, g.box.size.z());
-      if (s.has_last) s.path_length += (g.centre - s.last).norm();
-      s.last = g.centre;
-      s.has_last = true;
-    }
-    std::printf("%6d %8.2f", k, t.seconds());
-    for (const auto& r : sc.rigs) {
-      const moth::Rigid3d T = r.rig.pose(t);
-      t0 = Clock::now();
-      const DepthFrame f = camera.render(scene, T, noise);
-      render_ms[r.name].push_back(ms_since(t0));
-      int valid = 0, actor_px = 0, visible = 0;
-      for (int v = 0; v < f.depth.height(); ++v) {
-        for (int u = 0; u < f.depth.width(); ++u) {
-          valid += f.depth(u, v) > 0.0f;
-          actor_px += f.labels(u, v) > 0;
-        }
-      }
-      for (const auto& g : gt) {
-        if (visibility(scene, g.id, camera, T).is_visible()) {
-          ++visible;
-          ++stats[g.id].frames_visible[r.name];
-        }
-      }
-      const double n = static_cast<double>(f.depth.width()) * f.depth.height();
-      std::printf(" | %-8s %6.1f %8d %7d", "", 100.0 * valid / n, actor_px, visible);
-    }
-    std::printf("\n");
-  }
-
-  std::printf("\nground truth per actor\n%4s %-10s %7s %8s %9s %8s", "id", "class", "present", "path[m]",
-              "speed[m/s]", "height[m]");
-  for (const auto& r : sc.rigs) std::printf(" %9s", ("vis:" + r.name).c_str());
-  std::printf("\n");
-  for (const auto& any : sc.world.actors()) {
-    const ActorId id = std::visit([](const auto& a) { return a.id(); }, any);
-    const moth::ClassId cls = std::visit([](const auto& a) { return a.class_id(); }, any);
-    const auto it = stats.find(id);
-    const ActorStats s = it == stats.end() ? ActorStats{} : it->second;
-    std::printf("%4d %-10s %7d %8.2f %9.2f %9.2f", id, std::string(moth::io::class_name(cls)).c_str(),
-                s.frames_present, s.path_length, s.frames_present > 0 ? s.speed_sum / s.frames_present : 0.0,
-                s.height);
-    for (const auto& r : sc.rigs) {
-      const auto v = s.frames_visible.find(r.name);
-      std::printf(" %9d", v == s.frames_visible.end() ? 0 : v->second);
-    }
-    std::printf("\n");
-  }
-
-  std::printf("\ntiming (ms per frame)\n  snapshot %.3f, ground truth %.3f\n", snapshot_ms / frames, truth_ms / frames);
-  for (const auto& r : sc.rigs) {
-    const auto& v = render_ms[r.name];
-    double sum = 0.0, mx = 0.0;
-    for (double x : v) sum += x, mx = std::max(mx, x);
-    std::printf("  render %-8s mean %.2f, max %.2f (%dx%d depth + labels + per-actor visibility excluded)\n",
-                r.name.c_str(), sum / static_cast<double>(v.size()), mx, sc.camera.width, sc.camera.height);
-  }
-  return 0;
 }
