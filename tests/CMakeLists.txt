@@ -43,4 +43,6 @@ if(TARGET moth_octomap)
   moth_area_test(octomap LIBS moth_octomap)
 endif()
 
-add_subdirectory(headers)
+if(MOTH_BUILD_HEADER_CHECKS)
+  add_subdirectory(headers)
+endif()
