@@ -389,9 +389,7 @@ std::string format_kitti_tracking_config(const KittiTrackingConfig& config) {
        << "yaw_variance = " << c.measurement.yaw_variance << "\n"
        << "size_variance = " << c.measurement.size_variance << "\n";
   }
-  std::string s = os.str();
-  // from_chars reads "-inf"/"inf"; iostreams write them that way too.
-  return s;
+  return os.str();  // "-inf"/"nan" as iostreams write them, which from_chars reads back
 }
 
 std::vector<io::KittiObject> track_kitti_sequence(std::span<const io::KittiDetection> detections,

@@ -170,9 +170,6 @@ class Tracker {
       assoc.pairs.insert(assoc.pairs.end(), second.pairs.begin(), second.pairs.end());
       assoc.unmatched_tracks = second.unmatched_tracks;
     }
-    // Low-score detections left unmatched start no track.
-    const std::vector<int> no_birth = low_;
-
     // 4. Update matched tracks; a failed update counts as a miss.
     for (Entry& e : tracks_) e.record.detection_index = -1;
     for (const auto& [i, j] : assoc.pairs) {
@@ -183,7 +180,8 @@ class Tracker {
     // 5. Births.
     for (const int j : assoc.unmatched_detections) {
       if (!(detections[j].score >= params_.min_birth_score)) continue;
-      if (std::binary_search(no_birth.begin(), no_birth.end(), j)) continue;
+      // Low-score detections left unmatched start no track (low_ is increasing).
+      if (std::binary_search(low_.begin(), low_.end(), j)) continue;
       const auto [z, R] = measurer_.template measure<F>(detections[j]);
       Entry e{F(model_, z, R, t), TrackType{}, LabelVote(params_.label_window)};
       e.record.id = next_id_++;
