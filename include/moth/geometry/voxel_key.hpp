@@ -1,0 +1,71 @@
+#pragma once
+/// \file
+/// Integer voxel coordinates on a regular grid of edge `resolution` metres anchored at the
+/// origin: voxel (x, y, z) covers [x·res, (x+1)·res) × [y·res, (y+1)·res) × [z·res, (z+1)·res).
+/// This is OctoMap's grid too (its keys are these coordinates plus 2^15), so maps of equal
+/// resolution share voxel boundaries.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <compare>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+namespace moth {
+
+/// A voxel's integer grid coordinates.
+struct VoxelKey {
+  std::int32_t x = 0, y = 0, z = 0;
+
+  friend constexpr auto operator<=>(const VoxelKey&, const VoxelKey&) = default;
+  friend constexpr VoxelKey operator+(VoxelKey a, VoxelKey b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+  /// The voxel's lower corner in grid units.
+  [[nodiscard]] Eigen::Vector3i vector() const { return {x, y, z}; }
+};
+
+/// Largest |coordinate| a key may have, so that `pack` (21 bits a coordinate) stays unique:
+/// ±104 km at 0.1 m. (OctoMap's own keys reach only ±2^15 voxels: ±3.2 km at 0.1 m.)
+inline constexpr std::int32_t kMaxVoxelCoordinate = (1 << 20) - 1;
+
+/// The voxel containing `p` (metres) at `resolution` (metres). `p` must be finite and within
+/// the key range (callers check; see `voxel_in_range`).
+template <class Scalar>
+[[nodiscard]] VoxelKey voxel_of(const Eigen::Matrix<Scalar, 3, 1>& p, Scalar resolution) {
+  return {static_cast<std::int32_t>(std::floor(p.x() / resolution)),
+          static_cast<std::int32_t>(std::floor(p.y() / resolution)),
+          static_cast<std::int32_t>(std::floor(p.z() / resolution))};
+}
+
+/// True when `p` is finite and its voxel's coordinates fit `kMaxVoxelCoordinate`.
+template <class Scalar>
+[[nodiscard]] bool voxel_in_range(const Eigen::Matrix<Scalar, 3, 1>& p, Scalar resolution) {
+  const Scalar limit = static_cast<Scalar>(kMaxVoxelCoordinate) * resolution;
+  return p.allFinite() && p.cwiseAbs().maxCoeff() < limit;
+}
+
+/// Centre of voxel `k`, metres.
+[[nodiscard]] inline Eigen::Vector3f voxel_centre(const VoxelKey& k, float resolution) {
+  return {(static_cast<float>(k.x) + 0.5f) * resolution, (static_cast<float>(k.y) + 0.5f) * resolution,
+          (static_cast<float>(k.z) + 0.5f) * resolution};
+}
+
+/// Packs a key into 64 bits (21 bits a coordinate, offset binary); unique within the key range.
+[[nodiscard]] constexpr std::uint64_t pack(const VoxelKey& k) noexcept {
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
+  constexpr std::int64_t kOffset = std::int64_t{1} << 20;
+  return ((static_cast<std::uint64_t>(k.x + kOffset) & kMask) << 42) |
+         ((static_cast<std::uint64_t>(k.y + kOffset) & kMask) << 21) |
+         (static_cast<std::uint64_t>(k.z + kOffset) & kMask);
+}
+
+/// Hash of a key for unordered containers (a 64-bit mix of the packed key).
+struct VoxelKeyHash {
+  [[nodiscard]] std::size_t operator()(const VoxelKey& k) const noexcept {
+    std::uint64_t h = pack(k) * 0x9E3779B97F4A7C15ull;
+    h ^= h >> 29;
+    return static_cast<std::size_t>(h);
+  }
+};
+
+}  // namespace moth
