@@ -29,6 +29,8 @@ endfunction()
 
 moth_area_test(core DIRS geometry)
 moth_area_test(sim)
+moth_area_test(sensor)
+moth_area_test(map DIRS segment classify)
 if(TARGET moth_tools)
   moth_area_test(eval LIBS moth_tools DIRS io pipeline)
 endif()
