@@ -1,0 +1,201 @@
+#pragma once
+/// \file
+/// `MotionDifferencer`: moving-object detection by occupancy differencing (Azim & Aycard, IV
+/// 2012), with the HMD study's changes (paper 000 section 5). Each frame, every voxel of the
+/// map's observation is compared with the map's state before the frame (call `update` between
+/// `map.observe` and `map.commit`), giving one of six transitions:
+///
+/// | case | before → now          | effect                                                        |
+/// |------|-----------------------|---------------------------------------------------------------|
+/// | 1    | free → occupied       | the voxel becomes (or stays) a dynamic candidate              |
+/// | 2    | occupied → free       | a candidate seen free `free_frames_to_clear` frames in a row is dropped |
+/// | 3    | occupied → occupied   | static: part of the static map (a candidate is dropped)       |
+/// | 4    | unknown → occupied    | static: assumed part of the static map                        |
+/// | 5    | free → free           | free                                                          |
+/// | 6    | unknown → free        | free                                                          |
+///
+/// A candidate seen free in consecutive frames is dropped after `free_frames_to_clear` of them
+/// whatever the map said before (with a frozen map the voxel stays "free" in the map, case 5,
+/// while the object that filled it has left). The study's further checks: candidates not
+/// observed in the last `stale_frames` frames are dropped (out of view); the floor height is
+/// estimated as the lowest voxel level holding more than `floor_min_voxels` occupied voxels of a
+/// frame, and only ever lowered; candidates at or right above it are not reported (ToF noise on
+/// the floor).
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <optional>
+#include <unordered_map>
+#include <vector>
+
+#include "moth/core/error.hpp"
+#include "moth/geometry/voxel_key.hpp"
+#include "moth/map/occupancy_map.hpp"
+
+namespace moth {
+
+/// The six voxel transitions of the file comment (`kNone`: not observed this frame).
+enum class VoxelTransition : std::uint8_t {
+  kNone = 0,
+  kFreeToOccupied = 1,
+  kOccupiedToFree = 2,
+  kOccupiedToOccupied = 3,
+  kUnknownToOccupied = 4,
+  kFreeToFree = 5,
+  kUnknownToFree = 6,
+};
+
+/// The transition from `before` (the map) to `now` (this frame's observation).
+[[nodiscard]] constexpr VoxelTransition transition(Occupancy before, Occupancy now) noexcept {
+  if (now == Occupancy::kOccupied) {
+    return before == Occupancy::kFree       ? VoxelTransition::kFreeToOccupied
+           : before == Occupancy::kOccupied ? VoxelTransition::kOccupiedToOccupied
+                                            : VoxelTransition::kUnknownToOccupied;
+  }
+  if (now == Occupancy::kFree) {
+    return before == Occupancy::kFree       ? VoxelTransition::kFreeToFree
+           : before == Occupancy::kOccupied ? VoxelTransition::kOccupiedToFree
+                                            : VoxelTransition::kUnknownToFree;
+  }
+  return VoxelTransition::kNone;
+}
+
+/// Parameters of `MotionDifferencer`.
+struct MotionDifferencerParams {
+  int free_frames_to_clear = 2;  ///< Case 2: consecutive free observations that drop a candidate, ≥ 1.
+  int stale_frames = 15;         ///< Candidates unobserved this many frames are dropped (study: 15), ≥ 1.
+  /// Candidates are reported while their last occupied observation is at most this many frames
+  /// old (1 = seen occupied this frame; larger keeps briefly occluded parts), ≥ 1.
+  int report_frames = 1;
+  bool estimate_floor = true;    ///< Run the floor-height estimator.
+  int floor_min_voxels = 100;    ///< "more than 100 occupied voxels at that height", ≥ 1.
+  /// Candidates at voxel levels ≤ floor level + this are not reported, ≥ 0.
+  int floor_clearance_levels = 1;
+  /// Case 3 drops a candidate (the study's literal rule: it is now part of the static map).
+  bool occupied_in_map_is_static = true;
+
+  void validate() const {
+    require_in_range("MotionDifferencerParams.free_frames_to_clear", free_frames_to_clear, 1, 1000);
+    require_in_range("MotionDifferencerParams.stale_frames", stale_frames, 1, 100000);
+    require_in_range("MotionDifferencerParams.report_frames", report_frames, 1, 100000);
+    require_in_range("MotionDifferencerParams.floor_min_voxels", floor_min_voxels, 1, 100000000);
+    require_in_range("MotionDifferencerParams.floor_clearance_levels", floor_clearance_levels, 0, 1000);
+  }
+};
+
+/// Occupancy-differencing motion detector (see the file comment). Holds only its candidates, so
+/// it works with any `OccupancyMap`.
+class MotionDifferencer {
+ public:
+  explicit MotionDifferencer(const MotionDifferencerParams& params = {}) : p_(params) { p_.validate(); }
+
+  [[nodiscard]] const MotionDifferencerParams& params() const noexcept { return p_; }
+
+  /// Processes the frame `map` has observed but not yet committed, and refreshes
+  /// `dynamic_voxels()`.
+  template <OccupancyMap M>
+  void update(const M& map) {
+    ++frame_;
+    counts_.fill(0);
+    level_counts_.clear();
+    map.for_each_observed([&](const VoxelKey& k, Occupancy now) {
+      const VoxelTransition t = transition(map.state(k), now);
+      ++counts_[static_cast<std::size_t>(t)];
+      if (now == Occupancy::kOccupied) ++level_counts_[k.z];
+      auto it = candidates_.find(k);
+      switch (t) {
+        case VoxelTransition::kFreeToOccupied:
+          if (it == candidates_.end()) {
+            candidates_.emplace(k, Candidate{frame_, frame_, 0});
+          } else {
+            it->second = Candidate{frame_, frame_, 0};
+          }
+          break;
+        case VoxelTransition::kOccupiedToOccupied:
+        case VoxelTransition::kUnknownToOccupied:
+          if (it != candidates_.end()) {
+            if (p_.occupied_in_map_is_static || t == VoxelTransition::kUnknownToOccupied) {
+              candidates_.erase(it);
+            } else {
+              it->second = Candidate{frame_, frame_, 0};
+            }
+          }
+          break;
+        case VoxelTransition::kOccupiedToFree:
+        case VoxelTransition::kFreeToFree:
+        case VoxelTransition::kUnknownToFree:
+          if (it != candidates_.end()) {
+            it->second.last_observed = frame_;
+            if (++it->second.free_streak >= p_.free_frames_to_clear) candidates_.erase(it);
+          }
+          break;
+        case VoxelTransition::kNone:
+          break;
+      }
+    });
+    if (p_.estimate_floor) update_floor();
+    dynamic_.clear();
+    for (auto it = candidates_.begin(); it != candidates_.end();) {
+      if (frame_ - it->second.last_observed >= static_cast<std::int64_t>(p_.stale_frames)) {
+        it = candidates_.erase(it);
+        continue;
+      }
+      const bool recent = frame_ - it->second.last_occupied < static_cast<std::int64_t>(p_.report_frames);
+      const bool above_floor = !floor_ || it->first.z > *floor_ + p_.floor_clearance_levels;
+      if (recent && above_floor) dynamic_.push_back(it->first);
+      ++it;
+    }
+    // Deterministic output order whatever the hash table's.
+    std::sort(dynamic_.begin(), dynamic_.end());
+  }
+
+  /// The dynamic voxels of the last frame, sorted.
+  [[nodiscard]] const std::vector<VoxelKey>& dynamic_voxels() const noexcept { return dynamic_; }
+  /// Number of candidates held (reported or not).
+  [[nodiscard]] std::size_t candidate_count() const noexcept { return candidates_.size(); }
+  /// True when `k` is a candidate.
+  [[nodiscard]] bool is_candidate(const VoxelKey& k) const { return candidates_.count(k) != 0; }
+  /// The estimated floor's voxel level (z key), once one was found.
+  [[nodiscard]] std::optional<std::int32_t> floor_level() const noexcept { return floor_; }
+  /// How many observed voxels of the last frame took each transition (index = case number).
+  [[nodiscard]] std::int64_t count(VoxelTransition t) const noexcept { return counts_[static_cast<std::size_t>(t)]; }
+  /// Frames processed.
+  [[nodiscard]] std::int64_t frames() const noexcept { return frame_; }
+  /// Forgets candidates and the floor.
+  void reset() {
+    candidates_.clear();
+    dynamic_.clear();
+    floor_.reset();
+  }
+
+ private:
+  struct Candidate {
+    std::int64_t last_observed;
+    std::int64_t last_occupied;
+    int free_streak;
+  };
+
+  void update_floor() {
+    // std::map iterates levels bottom-up: the first level over the count is the floor guess.
+    for (const auto& [level, n] : level_counts_) {
+      if (n > p_.floor_min_voxels) {
+        if (!floor_ || level < *floor_) floor_ = level;
+        break;
+      }
+    }
+  }
+
+  MotionDifferencerParams p_;
+  std::unordered_map<VoxelKey, Candidate, VoxelKeyHash> candidates_;
+  std::vector<VoxelKey> dynamic_;
+  std::map<std::int32_t, std::int64_t> level_counts_;
+  std::array<std::int64_t, 7> counts_{};
+  std::optional<std::int32_t> floor_;
+  std::int64_t frame_ = 0;
+};
+
+}  // namespace moth

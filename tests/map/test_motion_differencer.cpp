@@ -1,0 +1,223 @@
+#include <gtest/gtest.h>
+
+#include <map>
+#include <vector>
+
+#include "moth/map/motion_differencer.hpp"
+
+namespace moth {
+namespace {
+
+// A hand-driven OccupancyMap: the test sets the map's states and each frame's observation.
+class ScriptedMap {
+ public:
+  std::map<VoxelKey, Occupancy> map_state, frame;
+  template <class C>
+  void observe(const C&, const Eigen::Vector3f&, std::span<const Eigen::Vector3f> = {}) {}
+  void commit() {
+    for (const auto& [k, s] : frame) map_state[k] = s;
+  }
+  template <class C>
+  void integrate(const C& c, const Eigen::Vector3f& o) {
+    observe(c, o);
+    commit();
+  }
+  [[nodiscard]] Occupancy state(const VoxelKey& k) const {
+    const auto it = map_state.find(k);
+    return it == map_state.end() ? Occupancy::kUnknown : it->second;
+  }
+  [[nodiscard]] Occupancy observed(const VoxelKey& k) const {
+    const auto it = frame.find(k);
+    return it == frame.end() ? Occupancy::kUnknown : it->second;
+  }
+  template <class F>
+  void for_each_observed(F&& f) const {
+    for (const auto& [k, s] : frame) f(k, s);
+  }
+  template <class F>
+  void for_each_voxel(F&& f) const {
+    for (const auto& [k, s] : map_state) f(k, s);
+  }
+  [[nodiscard]] float resolution() const { return 0.1f; }
+};
+static_assert(OccupancyMap<ScriptedMap>);
+
+constexpr VoxelKey kV{3, 4, 10};
+
+MotionDifferencerParams no_floor() {
+  MotionDifferencerParams p;
+  p.estimate_floor = false;
+  return p;
+}
+
+TEST(Transition, AllSixCases) {
+  using O = Occupancy;
+  using T = VoxelTransition;
+  EXPECT_EQ(transition(O::kFree, O::kOccupied), T::kFreeToOccupied);
+  EXPECT_EQ(transition(O::kOccupied, O::kFree), T::kOccupiedToFree);
+  EXPECT_EQ(transition(O::kOccupied, O::kOccupied), T::kOccupiedToOccupied);
+  EXPECT_EQ(transition(O::kUnknown, O::kOccupied), T::kUnknownToOccupied);
+  EXPECT_EQ(transition(O::kFree, O::kFree), T::kFreeToFree);
+  EXPECT_EQ(transition(O::kUnknown, O::kFree), T::kUnknownToFree);
+  EXPECT_EQ(transition(O::kOccupied, O::kUnknown), T::kNone);
+}
+
+TEST(MotionDifferencer, Case1FreeToOccupiedMakesACandidate) {
+  ScriptedMap m;
+  MotionDifferencer d(no_floor());
+  m.map_state[kV] = Occupancy::kFree;
+  m.frame[kV] = Occupancy::kOccupied;
+  d.update(m);
+  EXPECT_EQ(d.count(VoxelTransition::kFreeToOccupied), 1);
+  ASSERT_EQ(d.dynamic_voxels().size(), 1u);
+  EXPECT_EQ(d.dynamic_voxels()[0], kV);
+}
+
+TEST(MotionDifferencer, Case2FreeForConsecutiveFramesDropsTheCandidate) {
+  ScriptedMap m;
+  MotionDifferencerParams p = no_floor();
+  p.free_frames_to_clear = 3;
+  MotionDifferencer d(p);
+  m.map_state[kV] = Occupancy::kFree;
+  m.frame[kV] = Occupancy::kOccupied;
+  d.update(m);
+  m.map_state[kV] = Occupancy::kOccupied;  // as if the map had been updated
+  m.frame[kV] = Occupancy::kFree;
+  d.update(m);
+  EXPECT_EQ(d.count(VoxelTransition::kOccupiedToFree), 1);
+  EXPECT_TRUE(d.is_candidate(kV));
+  EXPECT_TRUE(d.dynamic_voxels().empty()) << "not occupied this frame: not reported";
+  // An occupied observation in between restarts the count.
+  m.map_state[kV] = Occupancy::kFree;
+  m.frame[kV] = Occupancy::kOccupied;
+  d.update(m);
+  m.frame[kV] = Occupancy::kFree;
+  d.update(m);
+  d.update(m);
+  EXPECT_TRUE(d.is_candidate(kV));
+  d.update(m);
+  EXPECT_FALSE(d.is_candidate(kV)) << "three free frames in a row";
+}
+
+TEST(MotionDifferencer, Case3OccupiedToOccupiedIsStatic) {
+  ScriptedMap m;
+  MotionDifferencer d(no_floor());
+  m.map_state[kV] = Occupancy::kOccupied;
+  m.frame[kV] = Occupancy::kOccupied;
+  d.update(m);
+  EXPECT_EQ(d.count(VoxelTransition::kOccupiedToOccupied), 1);
+  EXPECT_FALSE(d.is_candidate(kV));
+  // A candidate the map has since absorbed becomes static (the literal rule) ...
+  m.map_state[kV] = Occupancy::kFree;
+  d.update(m);
+  ASSERT_TRUE(d.is_candidate(kV));
+  m.map_state[kV] = Occupancy::kOccupied;
+  d.update(m);
+  EXPECT_FALSE(d.is_candidate(kV));
+  // ... unless configured to keep it.
+  MotionDifferencerParams p = no_floor();
+  p.occupied_in_map_is_static = false;
+  MotionDifferencer keep(p);
+  m.map_state[kV] = Occupancy::kFree;
+  keep.update(m);
+  m.map_state[kV] = Occupancy::kOccupied;
+  keep.update(m);
+  EXPECT_TRUE(keep.is_candidate(kV));
+  EXPECT_EQ(keep.dynamic_voxels().size(), 1u);
+}
+
+TEST(MotionDifferencer, Case4UnknownToOccupiedIsStatic) {
+  ScriptedMap m;
+  MotionDifferencer d(no_floor());
+  m.frame[kV] = Occupancy::kOccupied;
+  d.update(m);
+  EXPECT_EQ(d.count(VoxelTransition::kUnknownToOccupied), 1);
+  EXPECT_FALSE(d.is_candidate(kV));
+  EXPECT_TRUE(d.dynamic_voxels().empty());
+}
+
+TEST(MotionDifferencer, Case5And6FreeStaysFree) {
+  ScriptedMap m;
+  MotionDifferencer d(no_floor());
+  const VoxelKey other{0, 0, 5};
+  m.map_state[kV] = Occupancy::kFree;
+  m.frame[kV] = Occupancy::kFree;
+  m.frame[other] = Occupancy::kFree;
+  d.update(m);
+  EXPECT_EQ(d.count(VoxelTransition::kFreeToFree), 1);
+  EXPECT_EQ(d.count(VoxelTransition::kUnknownToFree), 1);
+  EXPECT_EQ(d.candidate_count(), 0u);
+}
+
+TEST(MotionDifferencer, CandidatesUnobservedForStaleFramesAreDropped) {
+  ScriptedMap m;
+  MotionDifferencer d(no_floor());  // stale_frames = 15, the study's value
+  m.map_state[kV] = Occupancy::kFree;
+  m.frame[kV] = Occupancy::kOccupied;
+  d.update(m);
+  m.frame.clear();
+  for (int f = 1; f < 15; ++f) {
+    d.update(m);
+    ASSERT_TRUE(d.is_candidate(kV)) << "frame " << f;
+  }
+  d.update(m);
+  EXPECT_FALSE(d.is_candidate(kV)) << "15 frames without an observation";
+}
+
+TEST(MotionDifferencer, ReportFramesKeepsBrieflyHiddenVoxels) {
+  ScriptedMap m;
+  MotionDifferencerParams p = no_floor();
+  p.report_frames = 3;
+  MotionDifferencer d(p);
+  m.map_state[kV] = Occupancy::kFree;
+  m.frame[kV] = Occupancy::kOccupied;
+  d.update(m);
+  m.frame.clear();
+  d.update(m);
+  d.update(m);
+  EXPECT_EQ(d.dynamic_voxels().size(), 1u);
+  d.update(m);
+  EXPECT_TRUE(d.dynamic_voxels().empty());
+}
+
+TEST(MotionDifferencer, FloorEstimateIsLowestCrowdedLevelAndOnlyLowers) {
+  ScriptedMap m;
+  MotionDifferencerParams p;
+  p.floor_min_voxels = 100;
+  p.floor_clearance_levels = 1;
+  MotionDifferencer d(p);
+  auto floor_at = [&](int level, int count) {
+    for (int i = 0; i < count; ++i) m.frame[{i % 20, i / 20, level}] = Occupancy::kOccupied;
+  };
+  floor_at(2, 101);
+  m.frame[{50, 50, -3}] = Occupancy::kOccupied;  // a stray low voxel: not the floor
+  d.update(m);
+  ASSERT_TRUE(d.floor_level().has_value());
+  EXPECT_EQ(*d.floor_level(), 2);
+  m.frame.clear();
+  floor_at(5, 200);  // a higher crowded level never raises the estimate
+  d.update(m);
+  EXPECT_EQ(*d.floor_level(), 2);
+  m.frame.clear();
+  floor_at(1, 100);  // exactly 100 is not "more than 100"
+  d.update(m);
+  EXPECT_EQ(*d.floor_level(), 2);
+  // Candidates at the floor level + 1 are hidden, higher ones reported.
+  m.frame.clear();
+  m.map_state[{60, 60, 3}] = Occupancy::kFree;
+  m.map_state[{60, 60, 4}] = Occupancy::kFree;
+  m.frame[{60, 60, 3}] = Occupancy::kOccupied;
+  m.frame[{60, 60, 4}] = Occupancy::kOccupied;
+  d.update(m);
+  ASSERT_EQ(d.dynamic_voxels().size(), 1u);
+  EXPECT_EQ(d.dynamic_voxels()[0], (VoxelKey{60, 60, 4}));
+}
+
+TEST(MotionDifferencer, InvalidParamsThrow) {
+  MotionDifferencerParams p;
+  p.stale_frames = 0;
+  EXPECT_THROW(MotionDifferencer{p}, InvalidArgument);
+}
+
+}  // namespace
+}  // namespace moth
