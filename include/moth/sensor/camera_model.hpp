@@ -1,0 +1,50 @@
+#pragma once
+/// \file
+/// The `CameraModel` concept: how moth's sensor stages turn pixels into rays and points into
+/// pixels, whatever the lens. Models: `moth::PinholeCamera` (Brown–Conrady distortion) and
+/// `moth::RayMapCamera` (a per-pixel table, e.g. HoloLens 2 research mode's
+/// `MapImagePointToCameraUnitPlane`).
+///
+/// Sensor frame: optical (x right, y down, z forward), metres. Pixel coordinates follow OpenCV:
+/// integer coordinates are pixel centres, column u to the right, row v down.
+
+#include <Eigen/Core>
+#include <concepts>
+#include <optional>
+
+namespace moth {
+
+/// A camera model over a `width() × height()` pixel grid. A type `C` models it when, for a
+/// `const C& c`:
+/// - `c.width()`, `c.height()` give the image size in pixels (convertible to `int`);
+/// - `c.ray(int u, int v)` gives the unit ray of pixel (u, v) in the sensor frame (convertible to
+///   `Eigen::Vector3f`), or the zero vector when the pixel has no ray (no calibration, or outside
+///   the image). Stages call it at construction to build their own ray tables, so it need not be
+///   fast;
+/// - `c.project(const Eigen::Vector3f& p_sensor)` gives the pixel coordinates of a sensor-frame
+///   point (convertible to `std::optional<Eigen::Vector2f>`), `std::nullopt` when the point is
+///   behind the camera or outside the region the model describes.
+/// If a stage rejects your type with this concept, check those four members (all `const`) and
+/// their return types; `static_assert(moth::CameraModel<YourCamera>)` next to your class reports
+/// the first missing one.
+template <class C>
+concept CameraModel = requires(const C& c, int u, int v, const Eigen::Vector3f& p_sensor) {
+  { c.width() } -> std::convertible_to<int>;
+  { c.height() } -> std::convertible_to<int>;
+  { c.ray(u, v) } -> std::convertible_to<Eigen::Vector3f>;
+  { c.project(p_sensor) } -> std::convertible_to<std::optional<Eigen::Vector2f>>;
+};
+
+/// `true` for a `CameraModel`; otherwise fails to compile with one readable message. Use as
+/// `static_assert(moth::check_camera_model<MyCamera>())` to get that message at your class.
+template <class C>
+consteval bool check_camera_model() {
+  static_assert(CameraModel<C>,
+                "moth::CameraModel: the type needs const members width() -> int, height() -> int, "
+                "ray(int u, int v) -> Eigen::Vector3f (unit, sensor frame; zero = no ray) and "
+                "project(const Eigen::Vector3f&) -> std::optional<Eigen::Vector2f> (see "
+                "moth/sensor/camera_model.hpp)");
+  return true;
+}
+
+}  // namespace moth

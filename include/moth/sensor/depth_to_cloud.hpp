@@ -1,0 +1,346 @@
+#pragma once
+/// \file
+/// Depth image → world-frame point cloud, paper 000's Algorithm 1 as a composable stage
+/// (HoloLens 2 long throw / AHAT, and z-depth cameras such as Kinect, RealSense, Asus Xtion).
+///
+/// Per frame, `DepthToCloud::convert`:
+/// 1. decodes each pixel to metres (`depth_scale` for `uint16_t` images, `float_scale` for
+///    `float` images) and drops invalid pixels (0, NaN, ±inf, negative), values outside
+///    [min_depth, max_depth] (on the decoded value: range or z per `encoding`) and pixels
+///    without a ray;
+/// 2. clusters the remaining pixels in image space (`DepthClusterer`) and drops small clusters
+///    — flying pixels and noise specks — replacing the median filter and radius outlier removal
+///    of the usual PCL pipeline (Algorithm 1 lines 2–4);
+/// 3. back-projects the kept pixels along their precomputed rays and transforms them to the
+///    world frame with `T_world_sensor` (lines 6–12, 15);
+/// 4. optionally downsamples with voxel centroids on a world-aligned grid (line 13; one grid for
+///    the whole frame rather than per cluster, so consecutive frames share voxels);
+/// 5. optionally gives world-frame unit directions of every k-th pixel without a return, for
+///    artificial endpoints (paper 000 section 5).
+///
+/// Every pixel is counted once: pixels = invalid + out_of_range + no_ray + clustered_out + kept.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <concepts>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "moth/core/error.hpp"
+#include "moth/core/image_view.hpp"
+#include "moth/core/point_cloud.hpp"
+#include "moth/geometry/transform.hpp"
+#include "moth/sensor/camera_model.hpp"
+#include "moth/sensor/depth_clustering.hpp"
+#include "moth/sensor/voxel_downsample.hpp"
+
+namespace moth {
+
+/// What a depth pixel's value measures.
+enum class DepthEncoding : std::uint8_t {
+  kRadial,  ///< Range along the pixel's ray (HoloLens 2 research mode).
+  kZ,       ///< Distance along the optical axis (Kinect, RealSense, Asus Xtion).
+};
+
+/// Parameters of `DepthToCloud`.
+struct DepthToCloudParams {
+  DepthEncoding encoding = DepthEncoding::kRadial;  ///< What pixel values measure.
+  double depth_scale = 0.001;  ///< Metres per unit of `uint16_t` images (0.001 = millimetres), finite, > 0.
+  double float_scale = 1.0;    ///< Metres per unit of `float` images, finite, > 0.
+  float min_depth = 0.2f;      ///< Smallest kept decoded value, m, in [0, max_depth).
+  float max_depth = 6.0f;      ///< Largest kept decoded value, m, finite.
+  bool cluster = true;         ///< Drop small image-space clusters (flying pixels, specks).
+  DepthClusterParams clustering;  ///< Used when `cluster`.
+  float downsample_voxel = 0.0f;  ///< Voxel edge for centroid downsampling, m, in [0, 1000]; 0 = off.
+  int no_return_stride = 0;    ///< ≥ 0; k > 0: pixels (u, v) with u, v multiples of k and no return
+                               ///< give world-frame unit directions; 0 = off.
+
+  /// Throws `InvalidArgument` naming the first field out of its range.
+  void validate() const {
+    require_positive("DepthToCloudParams.depth_scale", depth_scale);
+    require_positive("DepthToCloudParams.float_scale", float_scale);
+    require_finite("DepthToCloudParams.max_depth", max_depth);
+    require_in_range("DepthToCloudParams.min_depth", min_depth, 0.0f, std::max(0.0f, max_depth));
+    if (!(max_depth > min_depth)) {
+      raise_invalid("DepthToCloudParams.max_depth = ", max_depth, " must be > min_depth = ", min_depth);
+    }
+    clustering.validate();
+    require_in_range("DepthToCloudParams.downsample_voxel", downsample_voxel, 0.0f, 1000.0f);
+    require_in_range("DepthToCloudParams.no_return_stride", no_return_stride, 0, 1 << 20);
+  }
+};
+
+/// One converted frame.
+struct DepthCloud {
+  Cloud3f points;                ///< World frame, m.
+  Cloud3f no_return_directions;  ///< World-frame unit vectors of sampled pixels without a return.
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();  ///< Sensor origin in the world frame, m.
+  int pixels = 0;         ///< Pixels in the image.
+  int invalid = 0;        ///< 0, NaN, ±inf or negative.
+  int out_of_range = 0;   ///< Valid but outside [min_depth, max_depth].
+  int clustered_out = 0;  ///< In range, in a cluster smaller than `min_cluster_pixels`.
+  int no_ray = 0;         ///< In range, but the camera has no ray for the pixel.
+  int kept = 0;           ///< Pixels that became points (before downsampling).
+};
+
+/// Pixel types `DepthToCloud` reads: `uint16_t` (scaled by `depth_scale`) and `float` (scaled by
+/// `float_scale`).
+template <class T>
+concept DepthPixel = std::same_as<T, std::uint16_t> || std::same_as<T, float>;
+
+/// The depth-to-cloud stage (see the file comment) for a `CameraModel`. It precomputes one
+/// direction per pixel at construction (the encoding folded in) and keeps per-frame scratch
+/// buffers, so converting a frame into a reused `DepthCloud` does not allocate once sizes are
+/// steady. Not thread-safe: use one instance from one thread at a time (one per camera thread).
+template <CameraModel Camera>
+class DepthToCloud {
+ public:
+  /// Validates `params` (throws `InvalidArgument`) and builds the ray table from `camera`.
+  DepthToCloud(Camera camera, DepthToCloudParams params)
+      : camera_(std::move(camera)), p_(params), w_(camera_.width()), h_(camera_.height()) {
+    p_.validate();
+    if (w_ < 0 || h_ < 0) raise_invalid("DepthToCloud: camera size ", w_, "x", h_, " is negative");
+    const std::size_t n = pixel_count();
+    dir_.resize(n);
+    has_dir_.resize(n);
+    for (int v = 0; v < h_; ++v) {
+      for (int u = 0; u < w_; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(u);
+        const Eigen::Vector3f ray = camera_.ray(u, v);
+        Eigen::Vector3f d = Eigen::Vector3f::Zero();
+        if (ray.allFinite() && ray.squaredNorm() > 0.5f) {
+          if (p_.encoding == DepthEncoding::kRadial) {
+            d = ray.normalized();
+          } else if (ray.z() > 1e-6f) {  // z-depth needs a ray in front of the image plane
+            d = ray / ray.z();
+          }
+        }
+        dir_[i] = d;
+        has_dir_[i] = d.squaredNorm() > 0.0f ? 1 : 0;
+      }
+    }
+    metres_ = Image<float>(w_, h_, 0.0f);
+  }
+
+  /// The camera model.
+  [[nodiscard]] const Camera& camera() const noexcept { return camera_; }
+  /// The parameters.
+  [[nodiscard]] const DepthToCloudParams& params() const noexcept { return p_; }
+  /// Cluster labels of the last frame (see `DepthClusterer::label`); empty before the first
+  /// clustered frame.
+  [[nodiscard]] const Image<std::int32_t>& labels() const noexcept { return clusterer_.labels(); }
+
+  /// Converts `depth` (exactly `camera().width() × camera().height()`) seen from
+  /// `T_world_sensor` into `out`, replacing its contents (capacity is reused). Throws
+  /// `InvalidArgument` for a wrong image size (naming both sizes), a non-finite or non-rigid
+  /// pose, or — when at least 100 valid pixels exist and more than half of them exceed
+  /// 10 × max_depth — a likely unit mismatch (naming the likely unit and the scale to set);
+  /// `out` is unchanged when it throws. An empty or all-invalid image gives an empty cloud.
+  template <class T>
+    requires DepthPixel<T>
+  void convert(ImageView<const T> depth, const Rigid3d& T_world_sensor, DepthCloud& out) {
+    if (depth.width() != w_ || depth.height() != h_) {
+      raise_invalid("DepthToCloud: depth image is ", depth.width(), "x", depth.height(), " but the camera is ", w_,
+                    "x", h_);
+    }
+    require_valid_rigid("DepthToCloud: T_world_sensor", T_world_sensor);
+    constexpr bool kIsFloat = std::is_same_v<T, float>;
+    const float scale = static_cast<float>(kIsFloat ? p_.float_scale : p_.depth_scale);
+    const Counts c = decode(depth, scale);
+    const long long valid = static_cast<long long>(pixel_count()) - c.invalid;
+    if (valid >= 100 && 2 * c.huge > valid) unit_mismatch(depth, scale, kIsFloat, c.huge, valid);
+
+    out.points.clear();
+    out.no_return_directions.clear();
+    out.origin = T_world_sensor.translation().cast<float>();
+    out.pixels = static_cast<int>(pixel_count());
+    out.invalid = static_cast<int>(c.invalid);
+    out.out_of_range = static_cast<int>(c.out_of_range);
+    out.no_ray = static_cast<int>(c.no_ray);
+    out.clustered_out = 0;
+    out.kept = 0;
+    if (pixel_count() == 0) return;
+
+    const Eigen::Matrix3f R = T_world_sensor.linear().cast<float>();
+    const Eigen::Vector3f t = T_world_sensor.translation().cast<float>();
+    const Image<std::int32_t>* labels = nullptr;
+    if (p_.cluster) {
+      labels = &clusterer_.label(metres_.view(), p_.clustering);
+      out.clustered_out = static_cast<int>(clusterer_.dropped_pixels());
+    }
+    if (p_.downsample_voxel > 0.0f) {
+      // Points stream straight into the voxel accumulators: no intermediate cloud.
+      downsampler_.begin(p_.downsample_voxel, pixel_count());
+      const std::size_t n = labels != nullptr ? stream_to_voxels<true>(labels->data(), R, t)
+                                              : stream_to_voxels<false>(nullptr, R, t);
+      downsampler_.finish(out.points);
+      out.kept = static_cast<int>(n);
+    } else {
+      out.points.resize(pixel_count());  // no allocation once the capacity is there; trimmed below
+      const std::size_t n = labels != nullptr ? back_project<true>(labels->data(), out.points, R, t)
+                                              : back_project<false>(nullptr, out.points, R, t);
+      out.points.resize(n);
+      out.kept = static_cast<int>(n);
+    }
+
+    if (p_.no_return_stride > 0) {
+      const int k = p_.no_return_stride;
+      for (int v = 0; v < h_; v += k) {
+        const T* row = depth.row(v);
+        for (int u = 0; u < w_; u += k) {
+          const float d = static_cast<float>(row[u]) * scale;
+          const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(u);
+          if (!is_valid(d) && has_dir_[i]) out.no_return_directions.push_back(R * dir_[i].normalized());
+        }
+      }
+    }
+  }
+
+  /// Converts one frame into a new `DepthCloud` (allocates; prefer `convert` with a reused
+  /// output per frame).
+  template <class T>
+    requires DepthPixel<T>
+  [[nodiscard]] DepthCloud operator()(ImageView<const T> depth, const Rigid3d& T_world_sensor) {
+    DepthCloud out;
+    convert(depth, T_world_sensor, out);
+    return out;
+  }
+
+ private:
+  struct Counts {
+    long long invalid = 0, out_of_range = 0, no_ray = 0, huge = 0;
+  };
+
+  [[nodiscard]] std::size_t pixel_count() const noexcept {
+    return static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_);
+  }
+  [[nodiscard]] static bool is_valid(float d) noexcept {
+    return d > 0.0f && d <= std::numeric_limits<float>::max();  // false for NaN and +inf
+  }
+
+  // Pass 1: metres_ = decoded value where the pixel is valid, in range and has a ray, else 0.
+  // Branch-free per pixel; the scale (uint16 vs float) is hoisted by the caller.
+  template <class T>
+  Counts decode(ImageView<const T> depth, float scale) {
+    Counts c;
+    const float lo = p_.min_depth, hi = p_.max_depth, huge = 10.0f * p_.max_depth;
+    constexpr float kMaxFloat = std::numeric_limits<float>::max();
+    for (int v = 0; v < h_; ++v) {
+      const T* src = depth.row(v);
+      const std::size_t base = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_);
+      float* dst = metres_.data() + base;
+      const std::uint8_t* has = has_dir_.data() + base;
+      int invalid = 0, out_of_range = 0, no_ray = 0, n_huge = 0;
+      for (int u = 0; u < w_; ++u) {
+        // Bitwise & on the comparisons (not &&) keeps the loop free of data-dependent branches,
+        // which noisy depth images would mispredict.
+        const float d = static_cast<float>(src[u]) * scale;
+        const int valid = int(d > 0.0f) & int(d <= kMaxFloat);  // 0 for NaN and +inf
+        const int in_range = valid & int(d >= lo) & int(d <= hi);
+        const int keep = in_range & int(has[u]);
+        invalid += valid ^ 1;
+        out_of_range += valid & (in_range ^ 1);
+        no_ray += in_range & (keep ^ 1);
+        n_huge += valid & int(d > huge);
+        dst[u] = keep ? d : 0.0f;
+      }
+      c.invalid += invalid, c.out_of_range += out_of_range, c.no_ray += no_ray, c.huge += n_huge;
+    }
+    return c;
+  }
+
+  // Pass 3 with downsampling: world-frame points of the kept pixels (label > 0 when
+  // clustered, else metres > 0) straight into the voxel accumulators. Returns the count.
+  template <bool kClustered>
+  std::size_t stream_to_voxels(const std::int32_t* labels, const Eigen::Matrix3f& R, const Eigen::Vector3f& t) {
+    const float* m = metres_.data();
+    const std::size_t count = pixel_count();
+    const Transform x(R, t);
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+      const bool keep = kClustered ? labels[i] > 0 : m[i] > 0.0f;
+      if (!keep) continue;
+      downsampler_.add(x(dir_[i], m[i]));
+      ++n;
+    }
+    return n;
+  }
+
+  // Pass 3 without downsampling: world-frame points of the kept pixels densely into dst.
+  template <bool kClustered>
+  std::size_t back_project(const std::int32_t* labels, Cloud3f& dst, const Eigen::Matrix3f& R,
+                           const Eigen::Vector3f& t) const {
+    const float* m = metres_.data();
+    const std::size_t count = pixel_count();
+    const Transform x(R, t);
+    Eigen::Vector3f* out = dst.data();
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+      const bool keep = kClustered ? labels[i] > 0 : m[i] > 0.0f;
+      if (!keep) continue;
+      out[n++] = x(dir_[i], m[i]);
+    }
+    return n;
+  }
+
+  // p_world = R · (dir · value) + t with the coefficients in locals, so the per-pixel loops
+  // keep them in registers.
+  struct Transform {
+    float r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz;
+    Transform(const Eigen::Matrix3f& R, const Eigen::Vector3f& t)
+        : r00(R(0, 0)), r01(R(0, 1)), r02(R(0, 2)), r10(R(1, 0)), r11(R(1, 1)), r12(R(1, 2)),
+          r20(R(2, 0)), r21(R(2, 1)), r22(R(2, 2)), tx(t.x()), ty(t.y()), tz(t.z()) {}
+    [[nodiscard]] Eigen::Vector3f operator()(const Eigen::Vector3f& dir, float value) const noexcept {
+      const float x = dir.x() * value, y = dir.y() * value, z = dir.z() * value;
+      return {r00 * x + r01 * y + r02 * z + tx, r10 * x + r11 * y + r12 * z + ty, r20 * x + r21 * y + r22 * z + tz};
+    }
+  };
+
+  template <class T>
+  [[noreturn, gnu::cold]] void unit_mismatch(ImageView<const T> depth, float scale, bool is_float, long long huge,
+                                             long long valid) const {
+    std::vector<float> values;
+    values.reserve(static_cast<std::size_t>(valid));
+    for (int v = 0; v < h_; ++v) {
+      for (int u = 0; u < w_; ++u) {
+        const float d = static_cast<float>(depth(u, v)) * scale;
+        if (is_valid(d)) values.push_back(d);
+      }
+    }
+    std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2), values.end());
+    const double median = values[values.size() / 2];
+    const char* scale_name = is_float ? "float_scale" : "depth_scale";
+    const double current = is_float ? p_.float_scale : p_.depth_scale;
+    const char* unit = "a unit smaller than the metre";
+    double factor = 0.5 * (double(p_.min_depth) + double(p_.max_depth)) / median;
+    auto plausible = [&](double f) { return median * f >= p_.min_depth && median * f <= p_.max_depth; };
+    if (plausible(0.001)) {
+      unit = "millimetres", factor = 0.001;
+    } else if (plausible(0.01)) {
+      unit = "centimetres", factor = 0.01;
+    } else if (plausible(0.0001)) {
+      unit = "tenths of a millimetre", factor = 0.0001;
+    }
+    raise_invalid("DepthToCloud: ", huge, " of ", valid, " valid depth values exceed 10 × max_depth = ",
+                  10.0 * p_.max_depth, " m after scaling by ", scale_name, " = ", current, " (median ", median,
+                  " m); the image is likely in ", unit, ": set ", scale_name, " = ", current * factor,
+                  " (", is_float ? "float" : "uint16", " images use ", scale_name, ")");
+  }
+
+  Camera camera_;
+  DepthToCloudParams p_;
+  int w_;
+  int h_;
+  std::vector<Eigen::Vector3f> dir_;     // per pixel: p_sensor = dir · value (unit ray, or ray / ray.z for kZ)
+  std::vector<std::uint8_t> has_dir_;    // 1 where dir_ is non-zero
+  Image<float> metres_;                  // decoded, filtered values of the current frame, m
+  DepthClusterer clusterer_;
+  VoxelDownsampler downsampler_;
+};
+
+}  // namespace moth

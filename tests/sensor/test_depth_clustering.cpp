@@ -1,0 +1,185 @@
+// DepthClusterer (union–find) against a brute-force breadth-first flood fill on random depth
+// images: piecewise planes, noise and holes of every invalid kind.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <queue>
+#include <random>
+#include <vector>
+
+#include "moth/sensor/depth_clustering.hpp"
+
+namespace {
+
+using moth::DepthClusterer;
+using moth::DepthClusterParams;
+using moth::Image;
+
+bool valid(float d) { return d > 0.0f && std::isfinite(d); }
+
+bool joins(float a, float b, const DepthClusterParams& p) {
+  return std::abs(a - b) <= std::max(p.max_jump, p.relative_jump * std::min(a, b));
+}
+
+/// Reference: BFS from every unvisited valid pixel in raster order; kept components numbered
+/// in that order.
+Image<std::int32_t> flood_fill(const Image<float>& depth, const DepthClusterParams& p, int& clusters) {
+  const int w = depth.width(), h = depth.height();
+  Image<std::int32_t> comp(w, h, -1), labels(w, h, 0);
+  clusters = 0;
+  int next = 0;
+  for (int v0 = 0; v0 < h; ++v0) {
+    for (int u0 = 0; u0 < w; ++u0) {
+      if (!valid(depth(u0, v0)) || comp(u0, v0) >= 0) continue;
+      std::vector<std::pair<int, int>> members;
+      std::queue<std::pair<int, int>> q;
+      q.push({u0, v0});
+      comp(u0, v0) = next;
+      while (!q.empty()) {
+        const auto [u, v] = q.front();
+        q.pop();
+        members.push_back({u, v});
+        for (int dv = -1; dv <= 1; ++dv) {
+          for (int du = -1; du <= 1; ++du) {
+            if (du == 0 && dv == 0) continue;
+            if (!p.eight_connected && du != 0 && dv != 0) continue;
+            const int uu = u + du, vv = v + dv;
+            if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+            if (comp(uu, vv) >= 0 || !valid(depth(uu, vv)) || !joins(depth(u, v), depth(uu, vv), p)) continue;
+            comp(uu, vv) = next;
+            q.push({uu, vv});
+          }
+        }
+      }
+      ++next;
+      if (static_cast<int>(members.size()) >= p.min_cluster_pixels) {
+        ++clusters;
+        for (auto [u, v] : members) labels(u, v) = clusters;
+      }
+    }
+  }
+  return labels;
+}
+
+/// Random rectangles of planes with noise, then holes: 0, NaN, ±inf, negative.
+Image<float> random_depth(std::mt19937& rng, int w, int h) {
+  Image<float> d(w, h, 2.0f);
+  std::uniform_real_distribution<float> U01(0.0f, 1.0f);
+  const int patches = 1 + static_cast<int>(rng() % 12);
+  for (int k = 0; k < patches; ++k) {
+    const int u0 = static_cast<int>(rng() % static_cast<unsigned>(w)), v0 = static_cast<int>(rng() % static_cast<unsigned>(h));
+    const int u1 = std::min(w, u0 + 1 + static_cast<int>(rng() % static_cast<unsigned>(w)));
+    const int v1 = std::min(h, v0 + 1 + static_cast<int>(rng() % static_cast<unsigned>(h)));
+    const float base = 0.3f + 5.0f * U01(rng), gu = 0.02f * (U01(rng) - 0.5f), gv = 0.02f * (U01(rng) - 0.5f);
+    for (int v = v0; v < v1; ++v)
+      for (int u = u0; u < u1; ++u) d(u, v) = base + gu * float(u - u0) + gv * float(v - v0);
+  }
+  const float noise = 0.03f * U01(rng), holes = 0.15f * U01(rng);
+  std::normal_distribution<float> N(0.0f, 1.0f);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  const float bad[5] = {0.0f, std::numeric_limits<float>::quiet_NaN(), kInf, -kInf, -1.0f};
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      d(u, v) += noise * N(rng);
+      if (U01(rng) < holes) d(u, v) = bad[rng() % 5];
+    }
+  }
+  return d;
+}
+
+TEST(DepthClusterer, MatchesBruteForceFloodFill) {
+  std::mt19937 rng(11);
+  DepthClusterer clusterer;  // reused across sizes and parameters
+  for (int trial = 0; trial < 300; ++trial) {
+    const int w = 1 + static_cast<int>(rng() % 60), h = 1 + static_cast<int>(rng() % 50);
+    const Image<float> depth = random_depth(rng, w, h);
+    DepthClusterParams p;
+    p.max_jump = 0.01f + 0.05f * float(rng() % 100) / 100.0f;
+    p.relative_jump = 0.02f * float(rng() % 3);
+    p.min_cluster_pixels = 1 + static_cast<int>(rng() % 40);
+    p.eight_connected = rng() % 2 == 0;
+    int expected_clusters = 0;
+    const Image<std::int32_t> expected = flood_fill(depth, p, expected_clusters);
+    const Image<std::int32_t>& got = clusterer.label(depth.view(), p);
+    ASSERT_EQ(got.width(), w);
+    ASSERT_EQ(got.height(), h);
+    ASSERT_EQ(clusterer.cluster_count(), expected_clusters) << "trial " << trial;
+    std::size_t valid_count = 0, kept = 0;
+    std::vector<std::int32_t> sizes(static_cast<std::size_t>(expected_clusters), 0);
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        ASSERT_EQ(got(u, v), expected(u, v)) << "trial " << trial << " pixel " << u << "," << v;
+        valid_count += valid(depth(u, v));
+        if (expected(u, v) > 0) ++kept, ++sizes[static_cast<std::size_t>(expected(u, v) - 1)];
+      }
+    }
+    EXPECT_EQ(clusterer.valid_pixels(), valid_count);
+    EXPECT_EQ(clusterer.kept_pixels(), kept);
+    EXPECT_EQ(clusterer.dropped_pixels(), valid_count - kept);
+    ASSERT_EQ(clusterer.cluster_sizes().size(), sizes.size());
+    for (std::size_t k = 0; k < sizes.size(); ++k) {
+      EXPECT_EQ(clusterer.cluster_sizes()[k], sizes[k]);
+      EXPECT_GE(sizes[k], p.min_cluster_pixels);
+    }
+  }
+}
+
+TEST(DepthClusterer, DropsSmallClustersAndSkipsInvalidPixels) {
+  Image<float> d(20, 10, 1.0f);  // one plane...
+  d(5, 5) = 3.0f;                // ...with a one-pixel speck in front of the wall behind,
+  d(6, 5) = 3.01f;               // a two-pixel speck,
+  d(10, 2) = std::numeric_limits<float>::quiet_NaN();  // and holes
+  d(11, 2) = 0.0f;
+  DepthClusterParams p;
+  p.min_cluster_pixels = 3;
+  DepthClusterer c;
+  const auto& labels = c.label(d.view(), p);
+  EXPECT_EQ(c.cluster_count(), 1);
+  EXPECT_EQ(labels(5, 5), 0);
+  EXPECT_EQ(labels(6, 5), 0);
+  EXPECT_EQ(labels(10, 2), 0);
+  EXPECT_EQ(labels(11, 2), 0);
+  EXPECT_EQ(labels(0, 0), 1);
+  EXPECT_EQ(c.valid_pixels(), 198u);
+  EXPECT_EQ(c.kept_pixels(), 196u);
+  EXPECT_EQ(c.dropped_pixels(), 2u);
+  p.min_cluster_pixels = 2;  // the two-pixel speck now survives, numbered after the plane
+  c.label(d.view(), p);
+  EXPECT_EQ(c.cluster_count(), 2);
+  EXPECT_EQ(c.labels()(5, 5), 2);
+  EXPECT_EQ(c.labels()(6, 5), 2);
+}
+
+TEST(DepthClusterer, RelativeJumpScalesWithDepth) {
+  Image<float> d(2, 1);
+  d(0, 0) = 5.0f, d(1, 0) = 5.1f;  // 10 cm apart at 5 m: joined by 3 % relative, not by 5 cm
+  DepthClusterParams p;
+  p.min_cluster_pixels = 1;
+  DepthClusterer c;
+  c.label(d.view(), p);
+  EXPECT_EQ(c.cluster_count(), 1);
+  p.relative_jump = 0.0f;
+  c.label(d.view(), p);
+  EXPECT_EQ(c.cluster_count(), 2);
+}
+
+TEST(DepthClusterer, EmptyImageAndBadParams) {
+  DepthClusterer c;
+  const Image<float> empty(0, 0);
+  EXPECT_EQ(c.label(empty.view(), {}).width(), 0);
+  EXPECT_EQ(c.cluster_count(), 0);
+  DepthClusterParams p;
+  p.min_cluster_pixels = 0;
+  EXPECT_THROW(c.label(empty.view(), p), moth::InvalidArgument);
+  p = {};
+  p.max_jump = -1.0f;
+  EXPECT_THROW(c.label(empty.view(), p), moth::InvalidArgument);
+  p = {};
+  p.relative_jump = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(p.validate(), moth::InvalidArgument);
+}
+
+}  // namespace

@@ -1,0 +1,417 @@
+// DepthToCloud against the simulator: noiseless HoloLens 2 long-throw (radial range) and
+// Kinect-like (z-depth) frames of a furnished room.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "moth/sensor.hpp"
+#include "moth/sim/depth_camera.hpp"
+#include "moth/sim/rig.hpp"
+#include "moth/sim/scenarios.hpp"
+
+namespace {
+
+using moth::DepthCloud;
+using moth::DepthEncoding;
+using moth::DepthToCloud;
+using moth::DepthToCloudParams;
+using moth::Image;
+using moth::PinholeCamera;
+using moth::PinholeIntrinsics;
+using moth::Rigid3d;
+using Eigen::Vector3d;
+using Eigen::Vector3f;
+namespace sim = moth::sim;
+
+sim::World room() {
+  sim::World w;
+  sim::add_room(w, sim::RoomParams{});
+  w.add_static(moth::Box3{Vector3d(4.0, 3.0, 0.5), Vector3d(1.0, 1.0, 1.0), 0.3});
+  w.add_static(sim::Sphere{Vector3d(3.5, 1.8, 1.2), 0.4});
+  return w;
+}
+
+const Rigid3d kPose = sim::look_at(Vector3d(1.0, 1.5, 1.6), Vector3d(5.0, 3.0, 0.8));
+
+PinholeCamera pinhole_of(const sim::DepthCameraParams& p) {
+  PinholeIntrinsics k;
+  k.width = p.width, k.height = p.height, k.fx = p.fx, k.fy = p.fy, k.cx = p.cx, k.cy = p.cy;
+  return PinholeCamera(k);
+}
+DepthEncoding encoding_of(const sim::DepthCameraParams& p) {
+  return p.kind == sim::DepthKind::kRadial ? DepthEncoding::kRadial : DepthEncoding::kZ;
+}
+
+struct Case {
+  const char* name;
+  sim::DepthCameraParams camera;
+};
+std::vector<Case> cases() {
+  return {{"long_throw", sim::hololens2_long_throw().noiseless()}, {"kinect", sim::kinect_like().noiseless()}};
+}
+
+sim::DepthFrame render(const sim::DepthCameraParams& p, const sim::World& w, const Rigid3d& pose) {
+  sim::Rng rng(3);
+  return sim::DepthCamera(p).render(w, pose, moth::Timestamp::from_seconds(0.0), rng);
+}
+
+DepthToCloudParams plain_params(const sim::DepthCameraParams& p) {
+  DepthToCloudParams q;
+  q.encoding = encoding_of(p);
+  q.min_depth = 0.05f;
+  q.max_depth = 20.0f;
+  q.cluster = false;
+  return q;
+}
+
+void expect_counts_add_up(const DepthCloud& c) {
+  EXPECT_EQ(c.pixels, c.invalid + c.out_of_range + c.no_ray + c.clustered_out + c.kept);
+}
+
+TEST(DepthToCloud, PointsAreTheSimulatorsBackProjections) {
+  const sim::World w = room();
+  for (const Case& tc : cases()) {
+    SCOPED_TRACE(tc.name);
+    const sim::DepthCamera simcam(tc.camera);
+    const sim::DepthFrame f = render(tc.camera, w, kPose);
+    DepthToCloud stage(pinhole_of(tc.camera), plain_params(tc.camera));
+    const DepthCloud c = stage(f.depth.view(), kPose);
+    expect_counts_add_up(c);
+    EXPECT_EQ(c.no_ray + c.out_of_range + c.clustered_out, 0);
+    EXPECT_TRUE(c.origin.isApprox(kPose.translation().cast<float>()));
+    std::size_t n = 0;
+    const sim::Scene scene = w.snapshot(moth::Timestamp::from_seconds(0.0));
+    for (int v = 0; v < tc.camera.height; ++v) {
+      for (int u = 0; u < tc.camera.width; ++u) {
+        if (!(f.depth(u, v) > 0.0f)) continue;
+        ASSERT_LT(n, c.points.size());
+        const Vector3d expected = kPose * simcam.back_project(u, v, f.depth(u, v));
+        ASSERT_LE((c.points[n].cast<double>() - expected).norm(), 1e-4) << u << "," << v;
+        ++n;
+      }
+    }
+    EXPECT_EQ(n, c.points.size());
+    EXPECT_GT(n, std::size_t(tc.camera.width * tc.camera.height * 4 / 10));
+    // And every point is on a surface: casting towards it hits at its distance.
+    for (std::size_t i = 0; i < c.points.size(); i += 97) {
+      const Vector3d d = c.points[i].cast<double>() - kPose.translation();
+      const auto hit = scene.cast(kPose.translation(), d.normalized(), 50.0);
+      ASSERT_TRUE(hit.has_value());
+      ASSERT_NEAR(hit->distance, d.norm(), 1e-4);
+    }
+  }
+}
+
+TEST(DepthToCloud, WorldTransformIsApplied) {
+  const sim::World w = room();
+  for (const Case& tc : cases()) {
+    SCOPED_TRACE(tc.name);
+    const sim::DepthFrame f = render(tc.camera, w, kPose);
+    DepthToCloud stage(pinhole_of(tc.camera), plain_params(tc.camera));
+    const DepthCloud world = stage(f.depth.view(), kPose);
+    const DepthCloud sensor = stage(f.depth.view(), Rigid3d::Identity());
+    ASSERT_EQ(world.points.size(), sensor.points.size());
+    for (std::size_t i = 0; i < world.points.size(); ++i) {
+      ASSERT_LE((world.points[i].cast<double>() - kPose * sensor.points[i].cast<double>()).norm(), 1e-4);
+    }
+  }
+}
+
+TEST(DepthToCloud, RangeLimitsApplyToTheDecodedValue) {
+  const sim::World w = room();
+  for (const Case& tc : cases()) {
+    SCOPED_TRACE(tc.name);
+    const sim::DepthFrame f = render(tc.camera, w, kPose);
+    DepthToCloudParams p = plain_params(tc.camera);
+    p.min_depth = 1.5f;
+    p.max_depth = 3.0f;
+    DepthToCloud stage(pinhole_of(tc.camera), p);
+    const DepthCloud c = stage(f.depth.view(), Rigid3d::Identity());
+    int outside = 0, invalid = 0;
+    for (int v = 0; v < tc.camera.height; ++v) {
+      for (int u = 0; u < tc.camera.width; ++u) {
+        const float d = f.depth(u, v);
+        invalid += !(d > 0.0f);
+        outside += d > 0.0f && (d < 1.5f || d > 3.0f);
+      }
+    }
+    EXPECT_EQ(c.invalid, invalid);
+    EXPECT_EQ(c.out_of_range, outside);
+    EXPECT_GT(outside, 1000);
+    expect_counts_add_up(c);
+    for (const Vector3f& q : c.points) {
+      const float value = p.encoding == DepthEncoding::kRadial ? q.norm() : q.z();
+      ASSERT_GE(value, 1.5f - 1e-4f);
+      ASSERT_LE(value, 3.0f + 1e-4f);
+    }
+  }
+}
+
+TEST(DepthToCloud, DownsamplingKeepsOneCentroidPerVoxel) {
+  const sim::World w = room();
+  for (const Case& tc : cases()) {
+    SCOPED_TRACE(tc.name);
+    const sim::DepthFrame f = render(tc.camera, w, kPose);
+    DepthToCloudParams p = plain_params(tc.camera);
+    DepthToCloud full(pinhole_of(tc.camera), p);
+    p.downsample_voxel = 0.1f;
+    DepthToCloud down(pinhole_of(tc.camera), p);
+    const DepthCloud a = full(f.depth.view(), kPose), b = down(f.depth.view(), kPose);
+    using Key = std::tuple<int, int, int>;
+    auto key = [](const Vector3f& q) {
+      const float inv = 1.0f / 0.1f;
+      return Key{int(std::floor(q.x() * inv)), int(std::floor(q.y() * inv)), int(std::floor(q.z() * inv))};
+    };
+    std::map<Key, std::pair<Eigen::Vector3d, int>> voxels;
+    for (const Vector3f& q : a.points) {
+      auto& [sum, n] = voxels.try_emplace(key(q), Eigen::Vector3d::Zero(), 0).first->second;
+      sum += q.cast<double>(), ++n;
+    }
+    EXPECT_EQ(b.points.size(), voxels.size());
+    EXPECT_LT(b.points.size(), a.points.size() / 5);
+    EXPECT_EQ(b.kept, a.kept);
+    std::set<Key> seen;
+    for (const Vector3f& c : b.points) {
+      // The centroid of a voxel's points lies inside the voxel (within float rounding).
+      Key k = key(c);
+      auto it = voxels.find(k);
+      if (it == voxels.end()) {  // on a face: find the voxel whose mean it is
+        for (auto& [kk, val] : voxels) {
+          if ((val.first / val.second - c.cast<double>()).norm() < 1e-5) k = kk, it = voxels.find(kk);
+        }
+      }
+      ASSERT_NE(it, voxels.end());
+      const Eigen::Vector3d mean = it->second.first / it->second.second;
+      ASSERT_LE((mean - c.cast<double>()).norm(), 1e-5);
+      const Eigen::Vector3d lo(std::get<0>(k) * 0.1, std::get<1>(k) * 0.1, std::get<2>(k) * 0.1);
+      ASSERT_TRUE(((c.cast<double>() - lo).array() >= -1e-5).all() && ((c.cast<double>() - lo).array() <= 0.1 + 1e-5).all());
+      ASSERT_TRUE(seen.insert(k).second) << "two points in one voxel";
+    }
+  }
+}
+
+TEST(DepthToCloud, ClusteringDropsFlyingPixelSpecks) {
+  const sim::World w = room();
+  for (const Case& tc : cases()) {
+    SCOPED_TRACE(tc.name);
+    sim::DepthFrame f = render(tc.camera, w, kPose);
+    DepthToCloudParams p = plain_params(tc.camera);
+    p.cluster = true;
+    DepthToCloud on(pinhole_of(tc.camera), p);
+    const DepthCloud base = on(f.depth.view(), kPose);  // the scene's own small clusters (grazing edges)
+    // 60 isolated specks, 0.5 m in front of the surface behind them.
+    std::vector<std::pair<int, int>> specks;
+    for (int k = 0; k < 60; ++k) {
+      const int u = 10 + (k * 37) % (tc.camera.width - 20), v = 10 + (k * 53) % (tc.camera.height - 20);
+      if (f.depth(u, v) > 1.0f) {
+        f.depth(u, v) -= 0.5f;
+        specks.push_back({u, v});
+      }
+    }
+    ASSERT_GT(specks.size(), 20u);
+    p.cluster = false;
+    DepthToCloud off(pinhole_of(tc.camera), p);
+    const DepthCloud a = off(f.depth.view(), kPose), b = on(f.depth.view(), kPose);
+    expect_counts_add_up(b);
+    EXPECT_EQ(b.clustered_out, base.clustered_out + static_cast<int>(specks.size()));
+    EXPECT_EQ(b.points.size() + specks.size(), base.points.size());
+    EXPECT_EQ(a.points.size(), b.points.size() + std::size_t(b.clustered_out));
+    const sim::DepthCamera simcam(tc.camera);
+    for (auto [u, v] : specks) {
+      EXPECT_EQ(on.labels()(u, v), 0);
+      const Vector3f speck = (kPose * simcam.back_project(u, v, f.depth(u, v))).cast<float>();
+      for (const Vector3f& q : b.points) ASSERT_GT((q - speck).norm(), 1e-3f);
+    }
+  }
+}
+
+TEST(DepthToCloud, NoReturnDirectionsAreWorldFrameRays) {
+  sim::World w;
+  w.add_static(sim::Plane{Vector3d::Zero(), Vector3d::UnitZ()});  // only a floor: the upper half sees nothing
+  const sim::DepthCameraParams cp = sim::hololens2_long_throw().noiseless();
+  const Rigid3d pose = sim::look_at(Vector3d(0, 0, 1.5), Vector3d(5, 0, 1.5));
+  const sim::DepthFrame f = render(cp, w, pose);
+  DepthToCloudParams p = plain_params(cp);
+  p.no_return_stride = 4;
+  const PinholeCamera cam = pinhole_of(cp);
+  DepthToCloud stage(cam, p);
+  const DepthCloud c = stage(f.depth.view(), pose);
+  std::size_t expected = 0;
+  for (int v = 0; v < cp.height; v += 4) {
+    for (int u = 0; u < cp.width; u += 4) {
+      if (f.depth(u, v) > 0.0f) continue;
+      ASSERT_LT(expected, c.no_return_directions.size());
+      const Vector3f d = c.no_return_directions[expected++];
+      EXPECT_NEAR(d.norm(), 1.0f, 1e-5f);
+      EXPECT_LE((d - pose.linear().cast<float>() * cam.ray(u, v)).norm(), 1e-5f);
+      EXPECT_GT(d.z(), -0.25f - 1e-3f);  // up, level, or at floor beyond max_range = 6 m from 1.5 m high
+    }
+  }
+  EXPECT_EQ(c.no_return_directions.size(), expected);
+  EXPECT_GT(expected, 1000u);
+}
+
+TEST(DepthToCloud, Uint16MillimetresMatchFloatMetres) {
+  const sim::World w = room();
+  const sim::DepthCameraParams cp = sim::kinect_like().noiseless();
+  const sim::DepthFrame f = render(cp, w, kPose);
+  Image<std::uint16_t> mm(cp.width, cp.height);
+  Image<float> rounded(cp.width, cp.height);
+  for (int v = 0; v < cp.height; ++v) {
+    for (int u = 0; u < cp.width; ++u) {
+      mm(u, v) = static_cast<std::uint16_t>(std::lround(f.depth(u, v) * 1000.0f));
+      rounded(u, v) = static_cast<float>(mm(u, v)) * 0.001f;
+    }
+  }
+  DepthToCloudParams p = plain_params(cp);
+  p.cluster = true;
+  p.downsample_voxel = 0.05f;
+  DepthToCloud stage(pinhole_of(cp), p);
+  const DepthCloud a = stage(mm.view(), kPose), b = stage(rounded.view(), kPose);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  for (std::size_t i = 0; i < a.points.size(); ++i) ASSERT_LE((a.points[i] - b.points[i]).norm(), 1e-5f);
+}
+
+TEST(DepthToCloud, RayMapCameraGivesThePinholesCloud) {
+  const sim::World w = room();
+  const sim::DepthCameraParams cp = sim::hololens2_long_throw().noiseless();
+  const sim::DepthFrame f = render(cp, w, kPose);
+  const PinholeCamera pin = pinhole_of(cp);
+  std::vector<Eigen::Vector2f> table;
+  for (int v = 0; v < cp.height; ++v)
+    for (int u = 0; u < cp.width; ++u) table.emplace_back(pin.ray(u, v).x() / pin.ray(u, v).z(), pin.ray(u, v).y() / pin.ray(u, v).z());
+  for (int u = 0; u < cp.width; ++u) table[std::size_t(u)] = Eigen::Vector2f::Constant(std::numeric_limits<float>::quiet_NaN());
+  DepthToCloudParams p = plain_params(cp);
+  p.cluster = true;
+  DepthToCloud a(pin, p);
+  DepthToCloud b(moth::RayMapCamera(cp.width, cp.height, table), p);
+  const DepthCloud ca = a(f.depth.view(), kPose), cb = b(f.depth.view(), kPose);
+  EXPECT_EQ(cb.no_ray, cp.width - (ca.invalid - cb.invalid));  // the unmapped top row
+  EXPECT_EQ(cb.points.size() + std::size_t(cb.no_ray), ca.points.size());
+  expect_counts_add_up(cb);
+}
+
+TEST(DepthToCloud, RejectsBadInput) {
+  const sim::DepthCameraParams cp = sim::hololens2_long_throw().noiseless();
+  DepthToCloud stage(pinhole_of(cp), plain_params(cp));
+  DepthCloud out;
+  // Wrong size: both sizes named.
+  const Image<float> small(100, 50, 1.0f);
+  try {
+    stage.convert(small.view(), kPose, out);
+    FAIL() << "expected InvalidArgument";
+  } catch (const moth::InvalidArgument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("100x50"), std::string::npos) << what;
+    EXPECT_NE(what.find("320x288"), std::string::npos) << what;
+  }
+  const Image<float> ok(320, 288, 2.0f);
+  Rigid3d bad = kPose;
+  bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(stage.convert(ok.view(), bad, out), moth::InvalidArgument);
+  Rigid3d scaled = kPose;
+  scaled.linear() *= 2.0;
+  EXPECT_THROW(stage.convert(ok.view(), scaled, out), moth::InvalidArgument);
+  DepthToCloudParams p = plain_params(cp);
+  p.max_depth = 0.01f;
+  EXPECT_THROW(DepthToCloud(pinhole_of(cp), p), moth::InvalidArgument);
+  p = plain_params(cp);
+  p.downsample_voxel = -1.0f;
+  EXPECT_THROW(DepthToCloud(pinhole_of(cp), p), moth::InvalidArgument);
+}
+
+TEST(DepthToCloud, MillimetresFedAsMetresAreCaught) {
+  const sim::World w = room();
+  const sim::DepthCameraParams cp = sim::hololens2_long_throw().noiseless();
+  const sim::DepthFrame f = render(cp, w, kPose);
+  Image<float> mm(cp.width, cp.height);
+  Image<std::uint16_t> mm16(cp.width, cp.height);
+  for (int v = 0; v < cp.height; ++v) {
+    for (int u = 0; u < cp.width; ++u) {
+      mm(u, v) = f.depth(u, v) * 1000.0f;
+      mm16(u, v) = static_cast<std::uint16_t>(std::lround(f.depth(u, v) * 1000.0f));
+    }
+  }
+  DepthToCloudParams p;  // defaults: max_depth 6 m, float_scale 1, depth_scale 0.001
+  DepthToCloud stage(pinhole_of(cp), p);
+  DepthCloud out;
+  out.pixels = -7;  // unchanged when it throws
+  try {
+    stage.convert(mm.view(), kPose, out);
+    FAIL() << "expected InvalidArgument";
+  } catch (const moth::InvalidArgument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("millimetres"), std::string::npos) << what;
+    EXPECT_NE(what.find("float_scale = 0.001"), std::string::npos) << what;
+  }
+  EXPECT_EQ(out.pixels, -7);
+  EXPECT_NO_THROW(stage.convert(mm16.view(), kPose, out));  // uint16 mm with depth_scale 0.001 is right
+  EXPECT_GT(out.points.size(), 1000u);
+  p.depth_scale = 1.0;
+  DepthToCloud wrong(pinhole_of(cp), p);
+  try {
+    wrong.convert(mm16.view(), kPose, out);
+    FAIL() << "expected InvalidArgument";
+  } catch (const moth::InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("depth_scale = 0.001"), std::string::npos) << e.what();
+  }
+  // Fewer than 100 valid pixels: no guess, no throw.
+  Image<float> few(cp.width, cp.height, 0.0f);
+  for (int u = 0; u < 50; ++u) few(u, 10) = 3000.0f;
+  EXPECT_NO_THROW(stage.convert(few.view(), kPose, out));
+  EXPECT_EQ(out.out_of_range, 50);
+}
+
+TEST(DepthToCloud, EmptyAndAllInvalidImagesGiveEmptyClouds) {
+  const sim::DepthCameraParams cp = sim::hololens2_long_throw().noiseless();
+  DepthToCloudParams p = plain_params(cp);
+  p.cluster = true;
+  p.downsample_voxel = 0.1f;
+  p.no_return_stride = 0;
+  DepthToCloud stage(pinhole_of(cp), p);
+  DepthCloud out;
+  out.points.resize(5);
+  const Image<float> zeros(cp.width, cp.height, 0.0f);
+  EXPECT_NO_THROW(stage.convert(zeros.view(), kPose, out));
+  EXPECT_TRUE(out.points.empty());
+  EXPECT_EQ(out.invalid, out.pixels);
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  Image<float> junk(cp.width, cp.height, nan);
+  for (int u = 0; u < cp.width; ++u) junk(u, 0) = inf, junk(u, 1) = -inf, junk(u, 2) = -1.0f;
+  EXPECT_NO_THROW(stage.convert(junk.view(), kPose, out));
+  EXPECT_TRUE(out.points.empty());
+  EXPECT_EQ(out.invalid, cp.width * cp.height);
+}
+
+TEST(VoxelDownsample, MatchesBruteForceAndIsDeterministic) {
+  std::vector<Vector3f> in;
+  std::uint32_t s = 1;
+  auto r = [&s] { s = s * 1664525u + 1013904223u; return float(s >> 8) / float(1 << 24); };
+  for (int i = 0; i < 20000; ++i) in.emplace_back(4.0f * r() - 2.0f, 3.0f * r(), -1.0f + r());
+  moth::Cloud3f out, again;
+  moth::VoxelDownsampler ds;
+  ds.downsample(in, 0.25f, out);
+  ds.downsample(in, 0.25f, again);
+  EXPECT_EQ(out, again);
+  std::map<std::tuple<int, int, int>, int> first;
+  for (const Vector3f& q : in) {
+    first.try_emplace({int(std::floor(q.x() * 4.0f)), int(std::floor(q.y() * 4.0f)), int(std::floor(q.z() * 4.0f))},
+                      int(first.size()));
+  }
+  EXPECT_EQ(out.size(), first.size());
+  moth::Cloud3f once;
+  moth::voxel_centroid_downsample(in, 0.25f, once);
+  EXPECT_EQ(once, out);
+  EXPECT_THROW(ds.downsample(in, 0.0f, out), moth::InvalidArgument);
+  in.push_back(Vector3f(std::numeric_limits<float>::quiet_NaN(), 0, 0));
+  EXPECT_THROW(ds.downsample(in, 0.25f, out), moth::InvalidArgument);
+}
+
+}  // namespace
