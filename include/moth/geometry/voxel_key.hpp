@@ -28,13 +28,23 @@ struct VoxelKey {
 /// ±104 km at 0.1 m. (OctoMap's own keys reach only ±2^15 voxels: ±3.2 km at 0.1 m.)
 inline constexpr std::int32_t kMaxVoxelCoordinate = (1 << 20) - 1;
 
-/// The voxel containing `p` (metres) at `resolution` (metres). `p` must be finite and within
-/// the key range (callers check; see `voxel_in_range`).
+namespace detail {
+/// floor(v) as an integer for finite |v| < 2^31 — equal to std::floor, without its library call
+/// on baseline x86-64 (no SSE4.1 rounding instruction).
+template <class Scalar>
+[[nodiscard]] inline std::int32_t floor_to_int(Scalar v) noexcept {
+  const auto i = static_cast<std::int32_t>(v);
+  return i - static_cast<std::int32_t>(v < static_cast<Scalar>(i));
+}
+}  // namespace detail
+
+/// The voxel containing `p` (metres) at `resolution` (metres): floor(p / resolution) per axis,
+/// computed in `Scalar`. `p` must be finite and within the key range (callers check; see
+/// `voxel_in_range`).
 template <class Scalar>
 [[nodiscard]] VoxelKey voxel_of(const Eigen::Matrix<Scalar, 3, 1>& p, Scalar resolution) {
-  return {static_cast<std::int32_t>(std::floor(p.x() / resolution)),
-          static_cast<std::int32_t>(std::floor(p.y() / resolution)),
-          static_cast<std::int32_t>(std::floor(p.z() / resolution))};
+  return {detail::floor_to_int(p.x() / resolution), detail::floor_to_int(p.y() / resolution),
+          detail::floor_to_int(p.z() / resolution)};
 }
 
 /// True when `p` is finite and its voxel's coordinates fit `kMaxVoxelCoordinate`.

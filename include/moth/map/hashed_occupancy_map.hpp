@@ -17,6 +17,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <limits>
 #include <memory>
 #include <span>
 #include <vector>
@@ -26,6 +28,12 @@
 #include "moth/geometry/voxel_key.hpp"
 #include "moth/geometry/voxel_traversal.hpp"
 #include "moth/map/occupancy_map.hpp"
+
+#if defined(__GNUC__)
+#define MOTH_HOT_INLINE [[gnu::always_inline]] inline
+#else
+#define MOTH_HOT_INLINE inline
+#endif
 
 namespace moth {
 
@@ -92,9 +100,12 @@ class HashedOccupancyMap {
     if (p_.eviction_radius > 0.0f) evict_beyond(origin, p_.eviction_radius);
     ++frame_;
     touched_.clear();
+    committed_ = false;
     skipped_ = 0;
     const std::size_t n = traits::size(points);
     const float range_limit = p_.max_range > 0.0f ? p_.max_range : -1.0f;
+    const bool one_per_voxel = p_.beams != BeamMode::kEveryPoint;
+    VoxelKey previous_end{kMaxVoxelCoordinate + 1, 0, 0};  // no key equals it
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Vector3f p = traits::point(points, i);
       if (!voxel_in_range(p, p_.resolution)) {
@@ -111,7 +122,10 @@ class HashedOccupancyMap {
         }
       }
       const VoxelKey end_key = key_of(end);
-      if (hit && p_.beams == BeamMode::kOnePerEndpointVoxel) {
+      if (hit && one_per_voxel) {
+        // Neighbouring pixels mostly end in the same voxel: compare keys before probing the map.
+        if (end_key == previous_end) continue;
+        previous_end = end_key;
         const Slot s = slot(end_key);
         if (s.block->stamp[s.index] == frame_ && s.block->frame_state[s.index] == kOcc) continue;
       }
@@ -129,9 +143,12 @@ class HashedOccupancyMap {
     if (p_.free_border == FreeBorderRule::kUnknownInMap) drop_free_bordering_unknown();
   }
 
-  /// Applies the last observation: log-odds += hit/miss, clamped. Calling it twice for one
-  /// observation has no further effect.
+  /// Applies the last observation: log-odds += hit/miss, clamped. The observation stays readable
+  /// (`observed`, `for_each_observed`) until the next `observe`; committing it again has no
+  /// further effect.
   void commit() {
+    if (committed_) return;
+    committed_ = true;
     for (const Touched& t : touched_) {
       Block& b = *blocks_[t.block];
       const std::uint8_t s = b.frame_state[t.index];
@@ -141,7 +158,6 @@ class HashedOccupancyMap {
       b.log_odds[t.index] = std::clamp(lo, l_min_, l_max_);
       b.known[t.index] = 1;
     }
-    touched_.clear();
   }
 
   /// observe + commit.
@@ -173,7 +189,7 @@ class HashedOccupancyMap {
     const int i = local_index(k);
     return b->stamp[i] == frame_ ? to_occupancy(b->frame_state[i]) : Occupancy::kUnknown;
   }
-  /// Calls `f(key, Occupancy)` for each voxel of the last observation (until `commit()`).
+  /// Calls `f(key, Occupancy)` for each voxel of the last observation (until the next `observe`).
   template <class F>
   void for_each_observed(F&& f) const {
     for (const Touched& t : touched_) {
@@ -213,7 +229,7 @@ class HashedOccupancyMap {
     touched_.clear();  // indices into blocks_ would dangle
     std::erase_if(blocks_, far);
     rebuild_table(table_.size());
-    cache_key_ = kEmpty;
+    invalidate_cache();
   }
   /// Removes everything.
   void clear() {
@@ -221,7 +237,7 @@ class HashedOccupancyMap {
     touched_.clear();
     table_.assign(64, Entry{kEmpty, 0});
     used_ = 0;
-    cache_key_ = kEmpty;
+    invalidate_cache();
   }
 
  private:
@@ -263,10 +279,14 @@ class HashedOccupancyMap {
             (b.origin.z << kBlockBits) | ((i >> (2 * kBlockBits)) & m)};
   }
   static std::size_t hash(std::uint64_t key) {
-    key *= 0x9E3779B97F4A7C15ull;
-    return static_cast<std::size_t>(key ^ (key >> 32));
+    // fmix64 (MurmurHash3's finaliser): every key bit reaches the low bits the table uses.
+    key ^= key >> 33;
+    key *= 0xff51afd7ed558ccdull;
+    key ^= key >> 33;
+    key *= 0xc4ceb9fe1a85ec53ull;
+    key ^= key >> 33;
+    return static_cast<std::size_t>(key);
   }
-
   [[nodiscard]] const Block* find(const VoxelKey& block_key) const {
     const std::uint64_t key = pack(block_key);
     const std::size_t mask = table_.size() - 1;
@@ -275,18 +295,18 @@ class HashedOccupancyMap {
       if (table_[h].key == kEmpty) return nullptr;
     }
   }
-  std::uint32_t find_or_add(const VoxelKey& block_key) {
+  [[gnu::noinline]] std::uint32_t find_or_add(const VoxelKey& block_key) {
     const std::uint64_t key = pack(block_key);
     std::size_t mask = table_.size() - 1;
     for (std::size_t h = hash(key) & mask;; h = (h + 1) & mask) {
       if (table_[h].key == key) return table_[h].block;
       if (table_[h].key == kEmpty) break;
     }
+    if (2 * (used_ + 1) > table_.size()) rebuild_table(table_.size() * 2);
     auto b = std::make_unique<Block>();
     b->origin = block_key;
     blocks_.push_back(std::move(b));
     const auto index = static_cast<std::uint32_t>(blocks_.size() - 1);
-    if (2 * (used_ + 1) > table_.size()) rebuild_table(table_.size() * 2);
     mask = table_.size() - 1;
     std::size_t h = hash(key) & mask;
     while (table_[h].key != kEmpty) h = (h + 1) & mask;
@@ -306,46 +326,117 @@ class HashedOccupancyMap {
     }
     used_ = blocks_.size();
   }
-  // The voxel slot of `k`, creating its block; consecutive beam voxels mostly share a block, so
-  // the last block is cached.
-  Slot slot(const VoxelKey& k) {
+  // The voxel slot of `k`, creating its block. A direct-mapped cache of 8³ block slots (the
+  // blocks of a 6.4 m cube at 0.1 m, wrapping) answers almost every lookup of a frame without
+  // hashing: beams from one origin stay in its neighbourhood.
+  MOTH_HOT_INLINE Slot slot(const VoxelKey& k) {
     const VoxelKey bk = block_of(k);
-    const std::uint64_t packed = pack(bk);
-    if (packed != cache_key_) {
-      cache_index_ = find_or_add(bk);
-      cache_key_ = packed;
+    CacheEntry& c = cache_[cache_slot(bk)];
+    if (c.block != bk || c.index == kNoBlock) {
+      c.block = bk;
+      c.index = find_or_add(bk);  // cold: out of line
     }
-    return {blocks_[cache_index_].get(), cache_index_, local_index(k)};
+    return {blocks_[c.index].get(), c.index, local_index(k)};
   }
-  void mark(const VoxelKey& k, std::uint8_t state) {
-    const Slot s = slot(k);
-    Block& b = *s.block;
-    if (b.stamp[s.index] != frame_) {
-      b.stamp[s.index] = frame_;
-      b.frame_state[s.index] = state;
-      touched_.push_back({s.block_index, static_cast<std::uint16_t>(s.index)});
+  static std::size_t cache_slot(const VoxelKey& bk) {
+    constexpr int m = kCacheEdge - 1;
+    return static_cast<std::size_t>((bk.x & m) | ((bk.y & m) << kCacheBits) | ((bk.z & m) << (2 * kCacheBits)));
+  }
+  void invalidate_cache() {
+    for (CacheEntry& c : cache_) c.index = kNoBlock;
+  }
+  MOTH_HOT_INLINE void mark_at(Block& b, std::uint32_t block_index, int index, std::uint8_t state) {
+    if (b.stamp[index] != frame_) {
+      b.stamp[index] = frame_;
+      b.frame_state[index] = state;
+      touched_.push_back({block_index, static_cast<std::uint16_t>(index)});
     } else if (state == kOcc) {
-      b.frame_state[s.index] = kOcc;  // occupied wins within a frame
+      b.frame_state[index] = kOcc;  // occupied wins within a frame
     }
   }
+  // The beam origin → end: every voxel before the end's free, the end's `hit ? occupied : free`.
   void cast(const Eigen::Vector3f& origin, const Eigen::Vector3f& end, bool hit) {
-    const VoxelKey end_key = key_of(end);
-    traverse_voxels(origin, end, p_.resolution, [&](const VoxelKey& k) {
-      if (k != end_key) mark(k, kFreeState);
+    Block* last_block = nullptr;
+    std::uint32_t last_bi = 0;
+    int last_i = 0;
+    walk(origin, end, [&](Block& b, std::uint32_t bi, int i) {
+      if (last_block != nullptr) mark_at(*last_block, last_bi, last_i, kFreeState);
+      last_block = &b;
+      last_bi = bi;
+      last_i = i;
+      return true;
     });
-    mark(end_key, hit ? kOcc : kFreeState);
+    mark_at(*last_block, last_bi, last_i, hit ? kOcc : kFreeState);
+  }
+  // Visits the voxels from `from` to `to` as `visit(block, block_index, local_index)` until it
+  // returns false. The same walk as `traverse_voxels` (same start/end keys, same crossing
+  // parameters, same tie rule), but stepping a block-local index and looking blocks up only
+  // when the walk enters a new one.
+  template <class Visit>
+  MOTH_HOT_INLINE void walk(const Eigen::Vector3f& from, const Eigen::Vector3f& to, Visit&& visit) {
+    const double inv = 1.0 / static_cast<double>(p_.resolution);
+    const VoxelKey first = key_of(from), last_key = key_of(to);
+    const std::int32_t last[3] = {last_key.x, last_key.y, last_key.z};
+    std::int32_t cur[3] = {first.x, first.y, first.z};
+    std::int32_t step[3];
+    double t_max[3], t_delta[3];
+    std::int64_t remaining = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double s = static_cast<double>(from[a]) * inv, e = static_cast<double>(to[a]) * inv;
+      const double d = e - s;
+      step[a] = last[a] > cur[a] ? 1 : (last[a] < cur[a] ? -1 : 0);
+      remaining += std::abs(static_cast<std::int64_t>(last[a]) - cur[a]);
+      if (step[a] == 0) {
+        t_max[a] = t_delta[a] = std::numeric_limits<double>::infinity();
+      } else {
+        t_max[a] = (static_cast<double>(step[a] > 0 ? cur[a] + 1 : cur[a]) - s) / d;
+        t_delta[a] = static_cast<double>(step[a]) / d;
+      }
+    }
+    static constexpr int kStride[3] = {1, kBlockEdge, kBlockEdge * kBlockEdge};
+    constexpr int kMask = kBlockEdge - 1;
+    Slot s = slot(first);
+    if (!visit(*s.block, s.block_index, s.index)) return;
+    for (; remaining > 0; --remaining) {
+      // Branch-free axis choice (ties go to the lower axis, as in `traverse_voxels`): the axis
+      // sequence of a beam is unpredictable, and mispredicted branches dominated the walk.
+      const int a01 = static_cast<int>(t_max[1] < t_max[0]);
+      const double m01 = std::min(t_max[1], t_max[0]);
+      const int a = a01 + static_cast<int>(t_max[2] < m01) * (2 - a01);
+      cur[a] += step[a];
+      t_max[a] = cur[a] == last[a] ? std::numeric_limits<double>::infinity() : t_max[a] + t_delta[a];
+      const int local = cur[a] & kMask;
+      if (local == (step[a] > 0 ? 0 : kMask)) {
+        s = slot(VoxelKey{cur[0], cur[1], cur[2]});  // entered a new block
+      } else {
+        s.index += step[a] * kStride[a];
+      }
+      if (!visit(*s.block, s.block_index, s.index)) return;
+    }
   }
   void drop_free_bordering_unknown() {
     static constexpr VoxelKey kFaces[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    static constexpr int kOffsets[6] = {1, -1, kBlockEdge, -kBlockEdge, kBlockEdge * kBlockEdge, -kBlockEdge * kBlockEdge};
+    constexpr int kMask = kBlockEdge - 1;
     drop_.clear();
     for (std::size_t t = 0; t < touched_.size(); ++t) {
       const Block& b = *blocks_[touched_[t].block];
-      if (b.frame_state[touched_[t].index] != kFreeState) continue;
-      const VoxelKey k = key_at(b, touched_[t].index);
-      for (const VoxelKey& d : kFaces) {
-        const VoxelKey n = k + d;
-        const Block* nb = find(block_of(n));
-        const int ni = local_index(n);
+      const int i = touched_[t].index;
+      if (b.frame_state[i] != kFreeState) continue;
+      const int local[3] = {i & kMask, (i >> kBlockBits) & kMask, (i >> (2 * kBlockBits)) & kMask};
+      for (int f = 0; f < 6; ++f) {
+        const int axis = f / 2;
+        const bool inside = (f % 2 == 0) ? local[axis] < kMask : local[axis] > 0;
+        const Block* nb;
+        int ni;
+        if (inside) {  // five of six neighbours, usually: same block, no hashing
+          nb = &b;
+          ni = i + kOffsets[f];
+        } else {
+          const VoxelKey n = key_at(b, i) + kFaces[f];
+          nb = find(block_of(n));
+          ni = local_index(n);
+        }
         const bool seen_now = nb != nullptr && nb->stamp[ni] == frame_ && nb->frame_state[ni] != kNone;
         const bool known = nb != nullptr && nb->known[ni];
         if (!seen_now && !known) {
@@ -366,8 +457,15 @@ class HashedOccupancyMap {
   std::vector<Touched> touched_;
   std::vector<std::size_t> drop_;
   std::uint32_t frame_ = 0;
-  std::uint64_t cache_key_ = kEmpty;
-  std::uint32_t cache_index_ = 0;
+  static constexpr int kCacheBits = 3;
+  static constexpr int kCacheEdge = 1 << kCacheBits;
+  static constexpr std::uint32_t kNoBlock = ~std::uint32_t{0};
+  struct CacheEntry {
+    VoxelKey block{};
+    std::uint32_t index = kNoBlock;
+  };
+  std::array<CacheEntry, kCacheEdge * kCacheEdge * kCacheEdge> cache_{};
+  bool committed_ = false;
   std::int64_t skipped_ = 0;
 };
 

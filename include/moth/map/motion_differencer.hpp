@@ -77,6 +77,12 @@ struct MotionDifferencerParams {
   int floor_clearance_levels = 1;
   /// Case 3 drops a candidate (the study's literal rule: it is now part of the static map).
   bool occupied_in_map_is_static = true;
+  /// Case 1 needs a voxel none of whose six face neighbours is occupied in the map. Surfaces
+  /// that cut through a voxel (or lie on a voxel boundary) leave voxels that beams both cross and
+  /// end in, so the map may call them free while the surface fills part of them; seen again from
+  /// a new viewpoint they turn occupied without anything having moved. The guard costs a moving
+  /// object the voxels that touch static surfaces (feet on the floor, a hand on a desk).
+  bool static_neighbour_guard = true;
 
   void validate() const {
     require_in_range("MotionDifferencerParams.free_frames_to_clear", free_frames_to_clear, 1, 1000);
@@ -109,6 +115,10 @@ class MotionDifferencer {
       auto it = candidates_.find(k);
       switch (t) {
         case VoxelTransition::kFreeToOccupied:
+          if (p_.static_neighbour_guard && touches_occupied(map, k)) {
+            if (it != candidates_.end()) candidates_.erase(it);
+            break;
+          }
           if (it == candidates_.end()) {
             candidates_.emplace(k, Candidate{frame_, frame_, 0});
           } else {
@@ -178,6 +188,15 @@ class MotionDifferencer {
     std::int64_t last_occupied;
     int free_streak;
   };
+
+  template <OccupancyMap M>
+  static bool touches_occupied(const M& map, const VoxelKey& k) {
+    static constexpr VoxelKey kFaces[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (const VoxelKey& d : kFaces) {
+      if (map.state(k + d) == Occupancy::kOccupied) return true;
+    }
+    return false;
+  }
 
   void update_floor() {
     // std::map iterates levels bottom-up: the first level over the count is the floor guess.
