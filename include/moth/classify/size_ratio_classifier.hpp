@@ -56,7 +56,10 @@ concept ClusterClassifier = requires(const C& c, const VoxelCluster& cluster, fl
 /// Size and ratio rules per class (see the file comment).
 class SizeRatioClassifier {
  public:
-  explicit SizeRatioClassifier(std::vector<SizeClass> classes = indoor_hri_classes()) : classes_(std::move(classes)) {
+  /// The default indoor-HRI classes (`indoor_hri_classes`).
+  SizeRatioClassifier() : SizeRatioClassifier(indoor_hri_classes()) {}
+  /// Throws `InvalidArgument` when a class has a range with lo > hi.
+  explicit SizeRatioClassifier(std::vector<SizeClass> classes) : classes_(std::move(classes)) {
     for (const SizeClass& c : classes_) {
       for (const Range* r : {&c.width, &c.depth, &c.height, &c.height_to_width, &c.top}) {
         if (!(r->lo <= r->hi)) raise_invalid("SizeRatioClassifier: class ", c.label, " has a range with lo > hi");
