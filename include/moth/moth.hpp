@@ -5,3 +5,11 @@
 /// `moth/io/...`) are included separately.
 #include "moth/core.hpp"
 #include "moth/geometry.hpp"
+#include "moth/filter.hpp"
+#include "moth/associate.hpp"
+#include "moth/track.hpp"
+#include "moth/sensor.hpp"
+#include "moth/map.hpp"
+#include "moth/segment.hpp"
+#include "moth/classify.hpp"
+#include "moth/pipeline/voxel_motion_pipeline.hpp"

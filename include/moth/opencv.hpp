@@ -1,4 +1,5 @@
 #pragma once
 /// \file
 /// Facade for the OpenCV adapter (link moth::opencv).
+#include "moth/opencv/depth.hpp"
 #include "moth/opencv/image_view.hpp"
