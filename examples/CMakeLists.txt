@@ -11,3 +11,21 @@ foreach(source IN LISTS MOTH_EXAMPLES)
   endif()
   moth_set_warnings(example_${name})
 endforeach()
+
+# The real-data example doubles as a regression test: on ../shared/data/rgbd-lab (or
+# $MOTH_DATA_DIR/rgbd-lab at configure time) it must confirm 6–9 tracks (six people walk
+# through; two are lost behind others and re-found) and no track that never moved (furniture,
+# monitors). Skipped (exit code 2) when the data is absent.
+if(MOTH_BUILD_TESTS AND TARGET example_rgbd_lab AND TARGET moth_opencv)
+  if(DEFINED ENV{MOTH_DATA_DIR} AND NOT "$ENV{MOTH_DATA_DIR}" STREQUAL "")
+    set(rgbd_data "$ENV{MOTH_DATA_DIR}/rgbd-lab")
+  else()
+    get_filename_component(rgbd_data "${PROJECT_SOURCE_DIR}/../shared/data/rgbd-lab" ABSOLUTE)
+  endif()
+  add_test(NAME example.rgbd_lab COMMAND example_rgbd_lab "${rgbd_data}" "${CMAKE_CURRENT_BINARY_DIR}/rgbd-lab-out")
+  set_tests_properties(example.rgbd_lab PROPERTIES
+    SKIP_RETURN_CODE 2
+    TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "map updates on, 10 Hz assumed\\): [6-9] confirmed tracks"
+    FAIL_REGULAR_EXPRESSION "tracks that never moved more than 0.3 m: [1-9]")
+endif()

@@ -31,6 +31,8 @@ foreach(group IN LISTS groups)
     add_library(moth_header_check_${group} OBJECT ${group_sources_${group}})
     target_link_libraries(moth_header_check_${group} PRIVATE moth_${group})
     moth_set_warnings(moth_header_check_${group})
+    # A compile check only: no optimisation or debug info needed (CI time).
+    target_compile_options(moth_header_check_${group} PRIVATE -O0 -g0)
   endif()
 endforeach()
 

@@ -20,13 +20,12 @@ constexpr bool kSanitized = false;
 // The HMD study's protocol on simulated data, both configurations; the goal of the voxel issue:
 // with the map frozen after mapping, mean total error below 0.10 m and moving error below 0.12 m
 // (the study: 0.112 / 0.140 m), no false tracks, and the person tracked on nearly every frame in
-// which they are in view. Under sanitizers a shortened protocol keeps the suite fast.
+// which they are in view.
 TEST(VoxelStudy, BeatsTheStudysTable1WithoutMapUpdates) {
+  // 785 rendered frames through two pipelines: minutes under sanitizers, whose target is memory
+  // errors — the pipeline tests exercise the same code there on small scenes.
+  if (kSanitized) GTEST_SKIP() << "slow under sanitizers; the unsanitized build runs it";
   VoxelStudyOptions o;
-  if (kSanitized) {
-    o.mapping_duration = 30.0;
-    o.tracking_duration = 40.0;
-  }
   const VoxelStudyReport r = run_voxel_study(o);
   const VoxelStudyRun& frozen = r.without_updates;
   EXPECT_LT(frozen.position.total.mean, 0.10);
