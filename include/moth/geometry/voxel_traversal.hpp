@@ -70,15 +70,25 @@ std::int64_t traverse_voxels(const Eigen::Matrix<Scalar, 3, 1>& start, const Eig
   std::int64_t visited = 1;
   if (!call(VoxelKey{cur[0], cur[1], cur[2]})) return visited;
   // Exactly `remaining` face steps reach the end voxel; an axis that has arrived never steps
-  // again, so rounding in t_max cannot walk past the end.
+  // again, so rounding in t_max cannot walk past the end. The state lives in scalars updated
+  // with selects (the axis sequence is unpredictable: branches would mispredict).
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  const double dx = t_delta[0], dy = t_delta[1], dz = t_delta[2];
+  std::int32_t cx = cur[0], cy = cur[1], cz = cur[2];
   for (; remaining > 0; --remaining) {
-    int a = 0;
-    if (t_max[1] < t_max[a]) a = 1;
-    if (t_max[2] < t_max[a]) a = 2;
-    cur[a] += step[a];
-    t_max[a] = cur[a] == last[a] ? std::numeric_limits<double>::infinity() : t_max[a] + t_delta[a];
+    // The axis with the nearest crossing; ties go to the lower axis.
+    const bool bx = !(ty < tx) && !(tz < tx);
+    const bool by = !bx && !(tz < ty);
+    const bool bz = !bx && !by;
+    cx += bx ? step[0] : 0;
+    cy += by ? step[1] : 0;
+    cz += bz ? step[2] : 0;
+    tx = bx ? (cx == last[0] ? kInf : tx + dx) : tx;
+    ty = by ? (cy == last[1] ? kInf : ty + dy) : ty;
+    tz = bz ? (cz == last[2] ? kInf : tz + dz) : tz;
     ++visited;
-    if (!call(VoxelKey{cur[0], cur[1], cur[2]})) return visited;
+    if (!call(VoxelKey{cx, cy, cz})) return visited;
   }
   return visited;
 }

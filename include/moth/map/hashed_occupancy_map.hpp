@@ -103,7 +103,6 @@ class HashedOccupancyMap {
     committed_ = false;
     skipped_ = 0;
     const std::size_t n = traits::size(points);
-    const float range_limit = p_.max_range > 0.0f ? p_.max_range : -1.0f;
     const bool one_per_voxel = p_.beams != BeamMode::kEveryPoint;
     VoxelKey previous_end{kMaxVoxelCoordinate + 1, 0, 0};  // no key equals it
     for (std::size_t i = 0; i < n; ++i) {
@@ -112,15 +111,7 @@ class HashedOccupancyMap {
         ++skipped_;
         continue;
       }
-      Eigen::Vector3f end = p;
-      bool hit = true;
-      if (range_limit > 0.0f) {
-        const float len = (p - origin).norm();
-        if (len > range_limit) {
-          end = origin + (p - origin) * (range_limit / len);
-          hit = false;
-        }
-      }
+      const auto [end, hit] = detail::cut_beam(origin, p, p_.max_range);
       const VoxelKey end_key = key_of(end);
       if (hit && one_per_voxel) {
         // Neighbouring pixels mostly end in the same voxel: compare keys before probing the map.
@@ -368,51 +359,23 @@ class HashedOccupancyMap {
     });
     mark_at(*last_block, last_bi, last_i, hit ? kOcc : kFreeState);
   }
-  // Visits the voxels from `from` to `to` as `visit(block, block_index, local_index)` until it
-  // returns false. The same walk as `traverse_voxels` (same start/end keys, same crossing
-  // parameters, same tie rule), but stepping a block-local index and looking blocks up only
-  // when the walk enters a new one.
+  // Visits the voxels from `from` to `to` (`traverse_voxels`) as `visit(block, block_index,
+  // local_index)` until it returns false; consecutive voxels mostly share a block, which is then
+  // reused without a lookup.
   template <class Visit>
   MOTH_HOT_INLINE void walk(const Eigen::Vector3f& from, const Eigen::Vector3f& to, Visit&& visit) {
-    const double inv = 1.0 / static_cast<double>(p_.resolution);
-    const VoxelKey first = key_of(from), last_key = key_of(to);
-    const std::int32_t last[3] = {last_key.x, last_key.y, last_key.z};
-    std::int32_t cur[3] = {first.x, first.y, first.z};
-    std::int32_t step[3];
-    double t_max[3], t_delta[3];
-    std::int64_t remaining = 0;
-    for (int a = 0; a < 3; ++a) {
-      const double s = static_cast<double>(from[a]) * inv, e = static_cast<double>(to[a]) * inv;
-      const double d = e - s;
-      step[a] = last[a] > cur[a] ? 1 : (last[a] < cur[a] ? -1 : 0);
-      remaining += std::abs(static_cast<std::int64_t>(last[a]) - cur[a]);
-      if (step[a] == 0) {
-        t_max[a] = t_delta[a] = std::numeric_limits<double>::infinity();
+    VoxelKey block = block_of(key_of(from));
+    Slot s = slot(key_of(from));
+    traverse_voxels(from, to, p_.resolution, [&](const VoxelKey& k) -> bool {
+      const VoxelKey bk = block_of(k);
+      if (bk != block) {
+        s = slot(k);
+        block = bk;
       } else {
-        t_max[a] = (static_cast<double>(step[a] > 0 ? cur[a] + 1 : cur[a]) - s) / d;
-        t_delta[a] = static_cast<double>(step[a]) / d;
+        s.index = local_index(k);
       }
-    }
-    static constexpr int kStride[3] = {1, kBlockEdge, kBlockEdge * kBlockEdge};
-    constexpr int kMask = kBlockEdge - 1;
-    Slot s = slot(first);
-    if (!visit(*s.block, s.block_index, s.index)) return;
-    for (; remaining > 0; --remaining) {
-      // Branch-free axis choice (ties go to the lower axis, as in `traverse_voxels`): the axis
-      // sequence of a beam is unpredictable, and mispredicted branches dominated the walk.
-      const int a01 = static_cast<int>(t_max[1] < t_max[0]);
-      const double m01 = std::min(t_max[1], t_max[0]);
-      const int a = a01 + static_cast<int>(t_max[2] < m01) * (2 - a01);
-      cur[a] += step[a];
-      t_max[a] = cur[a] == last[a] ? std::numeric_limits<double>::infinity() : t_max[a] + t_delta[a];
-      const int local = cur[a] & kMask;
-      if (local == (step[a] > 0 ? 0 : kMask)) {
-        s = slot(VoxelKey{cur[0], cur[1], cur[2]});  // entered a new block
-      } else {
-        s.index += step[a] * kStride[a];
-      }
-      if (!visit(*s.block, s.block_index, s.index)) return;
-    }
+      return visit(*s.block, s.block_index, s.index);
+    });
   }
   void drop_free_bordering_unknown() {
     static constexpr VoxelKey kFaces[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};

@@ -74,6 +74,22 @@ struct OccupancyMapParams {
   }
 };
 
+namespace detail {
+/// Where the beam from `origin` to `point` ends: at the point (a hit), or cut at `max_range`
+/// (m, ≤ 0: no limit) without a hit. Shared by the map backends.
+struct BeamEnd {
+  Eigen::Vector3f end;
+  bool hit;
+};
+[[nodiscard]] inline BeamEnd cut_beam(const Eigen::Vector3f& origin, const Eigen::Vector3f& point, float max_range) {
+  if (max_range > 0.0f) {
+    const float len = (point - origin).norm();
+    if (len > max_range) return {origin + (point - origin) * (max_range / len), false};
+  }
+  return {point, true};
+}
+}  // namespace detail
+
 /// log(p / (1 − p)).
 [[nodiscard]] inline float logit(float p) { return std::log(p / (1.0f - p)); }
 

@@ -153,22 +153,13 @@ class OctomapOccupancyMap {
       const double max_range = p_.max_range > 0.0f ? static_cast<double>(p_.max_range) : -1.0;
       tree_.computeUpdate(scan_, to_point3d(origin), free_, occupied_, max_range);
     } else {
-      const float range_limit = p_.max_range > 0.0f ? p_.max_range : -1.0f;
       for (std::size_t i = 0; i < n; ++i) {
         const Eigen::Vector3f p = traits::point(points, i);
         if (!in_key_range(p)) {
           ++skipped_;
           continue;
         }
-        Eigen::Vector3f end = p;
-        bool hit = true;
-        if (range_limit > 0.0f) {
-          const float len = (p - origin).norm();
-          if (len > range_limit) {
-            end = origin + (p - origin) * (range_limit / len);
-            hit = false;
-          }
-        }
+        const auto [end, hit] = detail::cut_beam(origin, p, p_.max_range);
         cast(origin, end, hit);
       }
     }
