@@ -22,9 +22,14 @@
 #include "moth/io/class_names.hpp"
 #include "moth/io/kitti.hpp"
 #include "moth/io/seqmap.hpp"
+#include "text.hpp"
 
 namespace moth::io {
 namespace {
+
+using text::is_space;
+using text::split_whitespace;
+using text::trim;
 
 constexpr std::string_view kDontCare = "DontCare";
 
@@ -35,17 +40,6 @@ constexpr std::array<std::string_view, 18> kObjectFields{
 constexpr std::array<std::string_view, 15> kDetectionFields{
     "frame", "type_id", "x1", "y1", "x2", "y2", "score", "h",
     "w",     "l",       "x",  "y",  "z",  "ry", "alpha"};
-
-[[nodiscard]] bool is_space(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-[[nodiscard]] std::string_view trim(std::string_view s) {
-  std::size_t b = 0, e = s.size();
-  while (b < e && is_space(s[b])) ++b;
-  while (e > b && is_space(s[e - 1])) --e;
-  return s.substr(b, e - b);
-}
 
 /// Where a parsed line came from, for error messages.
 struct LineRef {
@@ -73,22 +67,6 @@ void for_each_line(std::string_view text, F&& f) {
   }
 }
 
-/// Splits on runs of whitespace; stores the first N tokens and returns the total count.
-template <std::size_t N>
-[[nodiscard]] std::size_t split_whitespace(std::string_view line,
-                                           std::array<std::string_view, N>& out) {
-  std::size_t count = 0, pos = 0;
-  while (pos < line.size()) {
-    while (pos < line.size() && is_space(line[pos])) ++pos;
-    if (pos >= line.size()) break;
-    std::size_t end = pos;
-    while (end < line.size() && !is_space(line[end])) ++end;
-    if (count < N) out[count] = line.substr(pos, end - pos);
-    ++count;
-    pos = end;
-  }
-  return count;
-}
 
 /// Splits on ','; stores the first N trimmed fields and returns the total count.
 template <std::size_t N>

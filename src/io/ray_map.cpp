@@ -15,28 +15,14 @@
 #include <vector>
 
 #include "moth/core/error.hpp"
+#include "text.hpp"
 
 namespace moth::io {
 namespace {
 
+using text::split_whitespace;
+
 constexpr std::string_view kMagic = "moth-ray-map";
-
-[[nodiscard]] bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
-
-// Splits `line` on whitespace into at most `max` tokens; returns the total count.
-std::size_t split(std::string_view line, std::string_view* tokens, std::size_t max) {
-  std::size_t count = 0, pos = 0;
-  while (pos < line.size()) {
-    while (pos < line.size() && is_space(line[pos])) ++pos;
-    if (pos >= line.size()) break;
-    std::size_t end = pos;
-    while (end < line.size() && !is_space(line[end])) ++end;
-    if (count < max) tokens[count] = line.substr(pos, end - pos);
-    ++count;
-    pos = end;
-  }
-  return count;
-}
 
 class Parser {
  public:
@@ -89,7 +75,7 @@ RayMapCamera read_ray_map(const std::filesystem::path& path) {
   std::string_view line;
   std::string_view tok[4];
   if (!p.next(line)) p.fail("empty file; expected the header '", kMagic, " 1 <width> <height>'");
-  if (split(line, tok, 4) != 4 || tok[0] != kMagic) {
+  if (split_whitespace(line, tok, 4) != 4 || tok[0] != kMagic) {
     p.fail("not a ray-map file; expected the header '", kMagic, " 1 <width> <height>'");
   }
   if (p.number<int>(tok[1], "version") != 1) p.fail("unsupported ray-map version ", tok[1], "; expected 1");
@@ -104,7 +90,7 @@ RayMapCamera read_ray_map(const std::filesystem::path& path) {
     if (!p.next(line)) {
       p.fail("truncated: expected ", n, " entries (", width, " × ", height, "), found ", table.size());
     }
-    const std::size_t count = split(line, tok, 2);
+    const std::size_t count = split_whitespace(line, tok, 2);
     if (count != 2) p.fail("expected 2 values 'x y', found ", count);
     const float x = p.number<float>(tok[0], "x"), y = p.number<float>(tok[1], "y");
     const bool nx = std::isnan(x), ny = std::isnan(y);
@@ -113,7 +99,7 @@ RayMapCamera read_ray_map(const std::filesystem::path& path) {
     table.emplace_back(x, y);
   }
   while (p.next(line)) {
-    if (split(line, tok, 1) != 0) p.fail("extra line after the ", n, " entries of a ", width, "x", height, " map");
+    if (split_whitespace(line, tok, 1) != 0) p.fail("extra line after the ", n, " entries of a ", width, "x", height, " map");
   }
   return RayMapCamera(width, height, std::move(table));
 }

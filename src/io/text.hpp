@@ -1,0 +1,42 @@
+#pragma once
+// Small text helpers shared by moth's file readers (private to moth::tools, not installed).
+
+#include <array>
+#include <cstddef>
+#include <string_view>
+
+namespace moth::io::text {
+
+/// Whitespace within a line (newline excluded).
+[[nodiscard]] inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+/// `s` without leading and trailing whitespace.
+[[nodiscard]] inline std::string_view trim(std::string_view s) {
+  std::size_t b = 0, e = s.size();
+  while (b < e && is_space(s[b])) ++b;
+  while (e > b && is_space(s[e - 1])) --e;
+  return s.substr(b, e - b);
+}
+
+/// Splits `line` on runs of whitespace, stores the first `max` tokens in `tokens` and returns the
+/// total number of tokens.
+inline std::size_t split_whitespace(std::string_view line, std::string_view* tokens, std::size_t max) {
+  std::size_t count = 0, pos = 0;
+  while (pos < line.size()) {
+    while (pos < line.size() && is_space(line[pos])) ++pos;
+    if (pos >= line.size()) break;
+    std::size_t end = pos;
+    while (end < line.size() && !is_space(line[end])) ++end;
+    if (count < max) tokens[count] = line.substr(pos, end - pos);
+    ++count;
+    pos = end;
+  }
+  return count;
+}
+
+template <std::size_t N>
+std::size_t split_whitespace(std::string_view line, std::array<std::string_view, N>& tokens) {
+  return split_whitespace(line, tokens.data(), N);
+}
+
+}  // namespace moth::io::text
