@@ -24,9 +24,9 @@ function(moth_area_test area)
   target_link_libraries(${target} PRIVATE moth_core GTest::gtest ${ARG_LIBS})
   target_compile_definitions(${target} PRIVATE MOTH_DEFAULT_DATA_DIR="${MOTH_DEFAULT_DATA_DIR}")
   moth_set_warnings(${target})
-  # Every test file parses GoogleTest and Eigen: precompile them once per executable (CI time).
-  target_precompile_headers(${target} PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <vector> <string>
-                            <optional> <algorithm> <cmath>)
+  # Test files instantiate many policies; -O1 compiles them much faster than -O2 and they still
+  # run quickly (CI time; measured, precompiled headers did not help).
+  target_compile_options(${target} PRIVATE $<$<CONFIG:RelWithDebInfo>:-O1>)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
