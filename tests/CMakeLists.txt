@@ -7,6 +7,10 @@ include(GoogleTest)
 set(MOTH_DEFAULT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
 get_filename_component(MOTH_DEFAULT_DATA_DIR "${MOTH_DEFAULT_DATA_DIR}" ABSOLUTE)
 
+# Test files (relative to tests/) left out of this build; CI's sanitizer build uses it for the
+# closed-form filter math, which is slow to compile instrumented and touches no buffers.
+set(MOTH_TESTS_EXCLUDE "" CACHE STRING "Test sources (relative to tests/) not to build")
+
 # moth_area_test(<area> [LIBS ...] [DIRS extra test folders...])
 function(moth_area_test area)
   cmake_parse_arguments(ARG "" "" "LIBS;DIRS" ${ARGN})
@@ -14,6 +18,9 @@ function(moth_area_test area)
   foreach(dir ${area} ${ARG_DIRS})
     file(GLOB dir_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
     list(APPEND sources ${dir_sources})
+  endforeach()
+  foreach(excluded ${MOTH_TESTS_EXCLUDE})
+    list(REMOVE_ITEM sources ${CMAKE_CURRENT_SOURCE_DIR}/${excluded})
   endforeach()
   if(NOT sources)
     return()
@@ -25,8 +32,12 @@ function(moth_area_test area)
   target_compile_definitions(${target} PRIVATE MOTH_DEFAULT_DATA_DIR="${MOTH_DEFAULT_DATA_DIR}")
   moth_set_warnings(${target})
   # Test files instantiate many policies; -O1 compiles them much faster than -O2 and they still
-  # run quickly (CI time; measured, precompiled headers did not help).
-  target_compile_options(${target} PRIVATE $<$<CONFIG:RelWithDebInfo>:-O1>)
+  # run quickly, and without debug information a quarter faster again (CI time; measured:
+  # test_kalman_filter.cpp 63 s at -O1 -g1, 48 s at -O1 -g0; precompiled headers did not help).
+  # Debugging a test: configure with -DMOTH_TEST_DEBUG_INFO=ON.
+  if(NOT MOTH_TEST_DEBUG_INFO)
+    target_compile_options(${target} PRIVATE "$<$<CONFIG:RelWithDebInfo>:-O1;-g0>")
+  endif()
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 

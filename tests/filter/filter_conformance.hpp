@@ -89,8 +89,13 @@ TYPED_TEST_P(FilterConformance, NonFiniteInputThrowsAndChangesNothing) {
       Measurement zb = z;
       zb(i) = bad;
       EXPECT_THROW((void)f.update(zb, R), moth::InvalidArgument);
-      EXPECT_THROW(TypeParam(TestFixture::Case::model(), zb, R, Timestamp{}),
-                   moth::InvalidArgument);
+      // A named object: clang 14 cannot emit the discarded temporary here.
+      EXPECT_THROW(
+          {
+            const TypeParam g(TestFixture::Case::model(), zb, R, Timestamp{});
+            (void)g;
+          },
+          moth::InvalidArgument);
       MeasurementCovariance Rb = R;
       Rb(i, i) = bad;
       EXPECT_THROW((void)f.update(z, Rb), moth::InvalidArgument);
