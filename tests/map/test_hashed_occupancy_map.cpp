@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <random>
 #include <vector>
 
 #include "moth/map/hashed_occupancy_map.hpp"
@@ -112,6 +114,80 @@ TEST(HashedOccupancyMap, EvictionBoundsMemoryOnATenMinuteWalk) {
   EXPECT_GT(peak_unbounded, 10 * peak_bounded) << "without eviction the map keeps everything";
   EXPECT_LT(bytes_bounded, 2u << 20) << "under 2 MiB";
   EXPECT_GT(bytes_unbounded, bytes_bounded);
+}
+
+// The dense scratch grid is a fast path only: on random clouds (clustered surfaces, scattered
+// points, non-finite points) seen from a moving origin, under every combination of beam mode,
+// border rule, range cut and artificial endpoints, it gives the same observation and the same
+// map as walking the blocks directly, frame by frame.
+TEST(HashedOccupancyMapProperty, ScratchGridMatchesWalkingTheBlocks) {
+  using States = std::map<VoxelKey, Occupancy>;
+  auto observed = [](const HashedOccupancyMap& m) {
+    States s;
+    m.for_each_observed([&](const VoxelKey& k, Occupancy o) { EXPECT_TRUE(s.emplace(k, o).second) << "twice"; });
+    return s;
+  };
+  auto stored = [](const HashedOccupancyMap& m) {
+    States s;
+    m.for_each_voxel([&](const VoxelKey& k, Occupancy o) { s.emplace(k, o); });
+    return s;
+  };
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int compared = 0;
+  for (int config = 0; config < 16; ++config) {
+    HashedOccupancyMapParams p;
+    p.resolution = (config & 8) ? 0.05f : 0.1f;
+    p.beams = (config & 1) ? BeamMode::kEveryPoint : BeamMode::kOnePerEndpointVoxel;
+    p.free_border = (config & 2) ? FreeBorderRule::kKeepAll : FreeBorderRule::kUnknownInMap;
+    p.max_range = (config & 4) ? 2.5f : -1.0f;
+    p.artificial_endpoint_range = (config & 4) ? 1.5f : 0.0f;
+    HashedOccupancyMapParams direct = p;
+    direct.max_scratch_voxels = 0;
+    HashedOccupancyMap fast(p), slow(direct);
+    for (int frame = 0; frame < 4; ++frame) {
+      const Eigen::Vector3f origin(0.3f * static_cast<float>(frame) + 0.01f * u(rng), 0.5f * u(rng), 1.5f + 0.1f * u(rng));
+      Cloud3f cloud;
+      for (int s = 0; s < 6; ++s) {  // surface patches: runs of points in shared voxels
+        const Eigen::Vector3f c = origin + Eigen::Vector3f(3.0f * u(rng), 3.0f * u(rng), 1.5f * u(rng));
+        for (int i = 0; i < 200; ++i) cloud.push_back(c + 0.2f * Eigen::Vector3f(u(rng), u(rng), 0.1f * u(rng)));
+      }
+      for (int i = 0; i < 100; ++i) cloud.push_back(origin + 4.0f * Eigen::Vector3f(u(rng), u(rng), 0.5f * u(rng)));
+      cloud.emplace_back(std::nanf(""), 0.0f, 0.0f);
+      cloud.emplace_back(std::numeric_limits<float>::infinity(), 1.0f, 0.0f);
+      std::vector<Eigen::Vector3f> no_return;
+      for (int i = 0; i < 50; ++i) no_return.push_back(Eigen::Vector3f(u(rng), u(rng), u(rng)).normalized());
+      fast.observe(cloud, origin, no_return);
+      slow.observe(cloud, origin, no_return);
+      ASSERT_EQ(fast.skipped_points(), slow.skipped_points());
+      const States of = observed(fast), os = observed(slow);
+      ASSERT_GT(of.size(), 100u);
+      ASSERT_TRUE(of == os) << "config " << config << " frame " << frame << ": " << of.size() << " vs " << os.size();
+      for (const auto& [k, o] : os) ASSERT_EQ(fast.observed(k), o);
+      fast.commit();
+      slow.commit();
+      ASSERT_TRUE(stored(fast) == stored(slow)) << "config " << config << " frame " << frame;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 64);
+}
+
+// A frame whose box exceeds the scratch limit (a far outlier) takes the direct walk and still
+// records the far beam as well as the near ones.
+TEST(HashedOccupancyMap, FramesBeyondTheScratchLimitWalkTheBlocks) {
+  HashedOccupancyMapParams p;
+  p.max_scratch_voxels = 64 * 64 * 64;
+  p.free_border = FreeBorderRule::kKeepAll;
+  HashedOccupancyMap small(p), large(p);
+  Cloud3f near = wall_patch();
+  small.integrate(near, Eigen::Vector3f(0.05f, 0.05f, 0.05f));
+  near.emplace_back(30.0f, 0.05f, 0.05f);  // 300 voxels away: the box no longer fits
+  large.integrate(near, Eigen::Vector3f(0.05f, 0.05f, 0.05f));
+  EXPECT_EQ(large.state(VoxelKey{300, 0, 0}), Occupancy::kOccupied);
+  EXPECT_EQ(large.state(VoxelKey{150, 0, 0}), Occupancy::kFree);
+  EXPECT_EQ(small.state(VoxelKey{150, 0, 0}), Occupancy::kUnknown);
+  EXPECT_EQ(large.state(small.key_of({2.0f, 0.05f, 0.05f})), Occupancy::kOccupied);
 }
 
 }  // namespace

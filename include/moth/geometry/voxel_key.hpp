@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "moth/core/inline.hpp"
+
 namespace moth {
 
 /// A voxel's integer grid coordinates.
@@ -28,30 +30,43 @@ struct VoxelKey {
 /// ±104 km at 0.1 m. (OctoMap's own keys reach only ±2^15 voxels: ±3.2 km at 0.1 m.)
 inline constexpr std::int32_t kMaxVoxelCoordinate = (1 << 20) - 1;
 
+/// The six face neighbours' offsets, in the order +x, −x, +y, −y, +z, −z.
+inline constexpr VoxelKey kFaceNeighbours[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+
 namespace detail {
 /// floor(v) as an integer for finite |v| < 2^31 — equal to std::floor, without its library call
 /// on baseline x86-64 (no SSE4.1 rounding instruction).
 template <class Scalar>
-[[nodiscard]] inline std::int32_t floor_to_int(Scalar v) noexcept {
+[[nodiscard]] MOTH_ALWAYS_INLINE std::int32_t floor_to_int(Scalar v) noexcept {
   const auto i = static_cast<std::int32_t>(v);
   return i - static_cast<std::int32_t>(v < static_cast<Scalar>(i));
 }
 }  // namespace detail
 
-/// The voxel containing `p` (metres) at `resolution` (metres): floor(p / resolution) per axis,
-/// computed in `Scalar`. `p` must be finite and within the key range (callers check; see
-/// `voxel_in_range`).
+namespace detail {
+/// `voxel_of` with the reciprocal of the resolution precomputed (`Scalar(1) / resolution`, as
+/// `voxel_of` computes it): the same keys, for loops over many points.
 template <class Scalar>
-[[nodiscard]] VoxelKey voxel_of(const Eigen::Matrix<Scalar, 3, 1>& p, Scalar resolution) {
-  return {detail::floor_to_int(p.x() / resolution), detail::floor_to_int(p.y() / resolution),
-          detail::floor_to_int(p.z() / resolution)};
+[[nodiscard]] MOTH_ALWAYS_INLINE VoxelKey voxel_of_scaled(const Eigen::Matrix<Scalar, 3, 1>& p, Scalar inv_resolution) {
+  return {floor_to_int(p.x() * inv_resolution), floor_to_int(p.y() * inv_resolution),
+          floor_to_int(p.z() * inv_resolution)};
+}
+}  // namespace detail
+
+/// The voxel containing `p` (metres) at `resolution` (metres): floor(p · (1 / resolution)) per
+/// axis, computed in `Scalar` (as OctoMap, which multiplies by the reciprocal too). `p` must be
+/// finite and within the key range (callers check; see `voxel_in_range`).
+template <class Scalar>
+[[nodiscard]] MOTH_ALWAYS_INLINE VoxelKey voxel_of(const Eigen::Matrix<Scalar, 3, 1>& p, Scalar resolution) {
+  return detail::voxel_of_scaled(p, Scalar(1) / resolution);
 }
 
 /// True when `p` is finite and its voxel's coordinates fit `kMaxVoxelCoordinate`.
 template <class Scalar>
-[[nodiscard]] bool voxel_in_range(const Eigen::Matrix<Scalar, 3, 1>& p, Scalar resolution) {
+[[nodiscard]] MOTH_ALWAYS_INLINE bool voxel_in_range(const Eigen::Matrix<Scalar, 3, 1>& p, Scalar resolution) {
   const Scalar limit = static_cast<Scalar>(kMaxVoxelCoordinate) * resolution;
-  return p.allFinite() && p.cwiseAbs().maxCoeff() < limit;
+  // Written so that NaN fails every comparison (no separate finiteness test).
+  return std::abs(p.x()) < limit && std::abs(p.y()) < limit && std::abs(p.z()) < limit;
 }
 
 /// Centre of voxel `k`, metres.

@@ -18,22 +18,19 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <span>
 #include <vector>
 
 #include "moth/core/error.hpp"
+#include "moth/core/inline.hpp"
 #include "moth/core/point_cloud.hpp"
 #include "moth/geometry/voxel_key.hpp"
 #include "moth/geometry/voxel_traversal.hpp"
 #include "moth/map/occupancy_map.hpp"
 
-#if defined(__GNUC__)
-#define MOTH_HOT_INLINE [[gnu::always_inline]] inline
-#else
-#define MOTH_HOT_INLINE inline
-#endif
 
 namespace moth {
 
@@ -53,6 +50,11 @@ struct HashedOccupancyMapParams : OccupancyMapParams {
   /// Blocks whose centre lies farther than this (m) from the latest origin are evicted at the
   /// next `observe`. ≤ 0: never evict.
   float eviction_radius = 0.0f;
+  /// A frame's beams are walked in a dense byte grid over their bounding box (one byte a voxel,
+  /// reused between frames) when the box has at most this many voxels, and the result moved into
+  /// the blocks once per voxel afterwards; larger frames walk the blocks directly. The result is
+  /// the same either way (tested); the grid is several times faster. 0: always walk the blocks.
+  std::size_t max_scratch_voxels = std::size_t{1} << 23;
 
   void validate() const {
     OccupancyMapParams::validate();
@@ -104,46 +106,63 @@ class HashedOccupancyMap {
     skipped_ = 0;
     const std::size_t n = traits::size(points);
     const bool one_per_voxel = p_.beams != BeamMode::kEveryPoint;
-    VoxelKey previous_end{kMaxVoxelCoordinate + 1, 0, 0};  // no key equals it
+    // Pass 1: the box the beams can reach (points and origin; artificial endpoints lie within
+    // their range of the origin). One comparison chain a point, no key arithmetic.
+    Eigen::Vector3f lo = origin, hi = origin;
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Vector3f p = traits::point(points, i);
-      if (!voxel_in_range(p, p_.resolution)) {
-        ++skipped_;
-        continue;
-      }
-      const auto [end, hit] = detail::cut_beam(origin, p, p_.max_range);
-      const VoxelKey end_key = key_of(end);
+      if (!voxel_in_range(p, p_.resolution)) continue;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    if (p_.artificial_endpoint_range > 0.0f && !no_return_directions.empty()) {
+      lo = lo.cwiseMin(origin - Eigen::Vector3f::Constant(p_.artificial_endpoint_range));
+      hi = hi.cwiseMax(origin + Eigen::Vector3f::Constant(p_.artificial_endpoint_range));
+    }
+    const bool border = p_.free_border == FreeBorderRule::kUnknownInMap;
+    if (voxel_in_range(lo, p_.resolution) && voxel_in_range(hi, p_.resolution) &&
+        setup_grid(key_of(lo), key_of(hi))) {
+      // Pass 2: walk the beams in the grid, setting bits (occupied wins by bitwise or).
+      std::uint8_t* const g = grid_.data();
+      const std::int64_t sy = g_nx_, sz = g_nx_ * g_ny_;
+      for_each_beam(points, origin, no_return_directions, [&](const Eigen::Vector3f& end, const VoxelKey& key, bool hit) {
+        const std::int64_t e = grid_index(key);
+        if (hit && one_per_voxel && (g[e] & kGridOcc) != 0) return;
+        traverse_voxels(origin, end, p_.resolution, [&](const VoxelKey& k) {
+          g[k.x + sy * k.y + sz * static_cast<std::int64_t>(k.z) - g_base_] |= kGridFree;
+        });
+        if (hit) g[e] |= kGridOcc;
+      });
+      finish_dense(border);
+      return;
+    }
+    // Frames too large for the grid: straight into the blocks.
+    for_each_beam(points, origin, no_return_directions, [&](const Eigen::Vector3f& end, const VoxelKey& key, bool hit) {
       if (hit && one_per_voxel) {
-        // Neighbouring pixels mostly end in the same voxel: compare keys before probing the map.
-        if (end_key == previous_end) continue;
-        previous_end = end_key;
-        const Slot s = slot(end_key);
-        if (s.block->stamp[s.index] == frame_ && s.block->frame_state[s.index] == kOcc) continue;
+        const Slot s = slot(key);
+        if (s.block->stamp[s.index] == frame_ && s.block->frame_state[s.index] == kOcc) return;
       }
       cast(origin, end, hit);
-    }
-    if (p_.artificial_endpoint_range > 0.0f) {
-      for (const Eigen::Vector3f& d : no_return_directions) {
-        if (!d.allFinite() || !(d.squaredNorm() > 0.0f)) {
-          ++skipped_;
-          continue;
-        }
-        cast(origin, origin + d.normalized() * p_.artificial_endpoint_range, false);
-      }
-    }
-    if (p_.free_border == FreeBorderRule::kUnknownInMap) drop_free_bordering_unknown();
+    });
+    if (border) drop_free_bordering_unknown();
   }
 
   /// Applies the last observation: log-odds += hit/miss, clamped. The observation stays readable
   /// (`observed`, `for_each_observed`) until the next `observe`; committing it again has no
   /// further effect.
   void commit() {
+    commit([](const VoxelKey&, Occupancy) { return true; });
+  }
+  /// Applies the voxels of the last observation for which `keep(key, Occupancy)` is true; the
+  /// others leave the map unchanged. Same once-only rule as `commit()`.
+  template <class Keep>
+  void commit(Keep&& keep) {
     if (committed_) return;
     committed_ = true;
     for (const Touched& t : touched_) {
       Block& b = *blocks_[t.block];
       const std::uint8_t s = b.frame_state[t.index];
-      if (s == kNone) continue;
+      if (s == kNone || !keep(key_at(b, t.index), to_occupancy(s))) continue;
       float lo = b.known[t.index] ? b.log_odds[t.index] : 0.0f;
       lo += s == kOcc ? l_hit_ : l_miss_;
       b.log_odds[t.index] = std::clamp(lo, l_min_, l_max_);
@@ -206,7 +225,7 @@ class HashedOccupancyMap {
   /// Heap bytes held by blocks, hash table and scratch.
   [[nodiscard]] std::size_t memory_bytes() const noexcept {
     return blocks_.size() * (sizeof(Block) + sizeof(std::unique_ptr<Block>)) + table_.size() * sizeof(Entry) +
-           touched_.capacity() * sizeof(Touched);
+           touched_.capacity() * sizeof(Touched) + grid_.capacity();
   }
   /// Drops blocks whose centre is farther than `radius` (m) from `centre`.
   void evict_beyond(const Eigen::Vector3f& centre, float radius) {
@@ -255,6 +274,8 @@ class HashedOccupancyMap {
     std::uint32_t block_index;
     int index;
   };
+  // Dense scratch grid bits.
+  static constexpr std::uint8_t kGridFree = 1, kGridOcc = 2, kGridDropped = 4;
 
   static Occupancy to_occupancy(std::uint8_t s) {
     return s == kOcc ? Occupancy::kOccupied : (s == kFreeState ? Occupancy::kFree : Occupancy::kUnknown);
@@ -320,7 +341,7 @@ class HashedOccupancyMap {
   // The voxel slot of `k`, creating its block. A direct-mapped cache of 8³ block slots (the
   // blocks of a 6.4 m cube at 0.1 m, wrapping) answers almost every lookup of a frame without
   // hashing: beams from one origin stay in its neighbourhood.
-  MOTH_HOT_INLINE Slot slot(const VoxelKey& k) {
+  MOTH_ALWAYS_INLINE Slot slot(const VoxelKey& k) {
     const VoxelKey bk = block_of(k);
     CacheEntry& c = cache_[cache_slot(bk)];
     if (c.block != bk || c.index == kNoBlock) {
@@ -336,7 +357,7 @@ class HashedOccupancyMap {
   void invalidate_cache() {
     for (CacheEntry& c : cache_) c.index = kNoBlock;
   }
-  MOTH_HOT_INLINE void mark_at(Block& b, std::uint32_t block_index, int index, std::uint8_t state) {
+  MOTH_ALWAYS_INLINE void mark_at(Block& b, std::uint32_t block_index, int index, std::uint8_t state) {
     if (b.stamp[index] != frame_) {
       b.stamp[index] = frame_;
       b.frame_state[index] = state;
@@ -363,7 +384,7 @@ class HashedOccupancyMap {
   // local_index)` until it returns false; consecutive voxels mostly share a block, which is then
   // reused without a lookup.
   template <class Visit>
-  MOTH_HOT_INLINE void walk(const Eigen::Vector3f& from, const Eigen::Vector3f& to, Visit&& visit) {
+  MOTH_ALWAYS_INLINE void walk(const Eigen::Vector3f& from, const Eigen::Vector3f& to, Visit&& visit) {
     VoxelKey block = block_of(key_of(from));
     Slot s = slot(key_of(from));
     traverse_voxels(from, to, p_.resolution, [&](const VoxelKey& k) -> bool {
@@ -377,8 +398,145 @@ class HashedOccupancyMap {
       return visit(*s.block, s.block_index, s.index);
     });
   }
+  // Calls f(end, key of end, hit) for each beam of the frame: points (cut at max_range), then
+  // artificial endpoints; with one beam per endpoint voxel, runs of points ending in the same
+  // voxel give one beam. Counts the skipped points.
+  template <PointCloud C, class F>
+  MOTH_ALWAYS_INLINE void for_each_beam(const C& points, const Eigen::Vector3f& origin,
+                                        std::span<const Eigen::Vector3f> no_return_directions, F&& f) {
+    const std::size_t n = traits::size(points);
+    const bool one_per_voxel = p_.beams != BeamMode::kEveryPoint;
+    const float inv_res = 1.0f / p_.resolution;
+    const bool cut = p_.max_range > 0.0f;
+    VoxelKey previous_end{kMaxVoxelCoordinate + 1, 0, 0};  // no key equals it
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3f p = traits::point(points, i);
+      if (!voxel_in_range(p, p_.resolution)) {
+        ++skipped_;
+        continue;
+      }
+      Eigen::Vector3f end = p;
+      bool hit = true;
+      if (cut) {
+        const detail::BeamEnd c = detail::cut_beam(origin, p, p_.max_range);
+        end = c.end;
+        hit = c.hit;
+      }
+      const VoxelKey key = detail::voxel_of_scaled(end, inv_res);
+      if (hit && one_per_voxel) {
+        // Neighbouring pixels mostly end in the same voxel: compare keys before anything else.
+        if (key == previous_end) continue;
+        previous_end = key;
+      }
+      f(end, key, hit);
+    }
+    if (p_.artificial_endpoint_range <= 0.0f) return;
+    for (const Eigen::Vector3f& d : no_return_directions) {
+      if (!d.allFinite() || !(d.squaredNorm() > 0.0f)) {
+        ++skipped_;
+        continue;
+      }
+      const Eigen::Vector3f end = origin + d.normalized() * p_.artificial_endpoint_range;
+      if (!voxel_in_range(end, p_.resolution)) {
+        ++skipped_;
+        continue;
+      }
+      f(end, detail::voxel_of_scaled(end, inv_res), false);
+    }
+  }
+  // Sizes the dense grid over [lo, hi] plus a one-voxel margin (so that every marked voxel's
+  // face neighbours lie inside), aligned to blocks; false when it would exceed the limit.
+  bool setup_grid(const VoxelKey& lo, const VoxelKey& hi) {
+    constexpr int kMask = kBlockEdge - 1;
+    g_lo_ = {(lo.x - 1) & ~kMask, (lo.y - 1) & ~kMask, (lo.z - 1) & ~kMask};
+    const VoxelKey g_hi{((hi.x + 1) | kMask) + 1, ((hi.y + 1) | kMask) + 1, ((hi.z + 1) | kMask) + 1};  // exclusive
+    g_nx_ = static_cast<std::int64_t>(g_hi.x) - g_lo_.x;
+    g_ny_ = static_cast<std::int64_t>(g_hi.y) - g_lo_.y;
+    g_nz_ = static_cast<std::int64_t>(g_hi.z) - g_lo_.z;
+    const double cells = static_cast<double>(g_nx_) * static_cast<double>(g_ny_) * static_cast<double>(g_nz_);
+    if (!(cells <= static_cast<double>(p_.max_scratch_voxels))) return false;
+    const auto size = static_cast<std::size_t>(g_nx_ * g_ny_ * g_nz_);
+    if (grid_.size() < size) grid_.assign(size, 0);  // kept all-zero between frames
+    g_base_ = g_lo_.x + g_nx_ * (g_lo_.y + g_ny_ * static_cast<std::int64_t>(g_lo_.z));
+    return true;
+  }
+  [[nodiscard]] std::int64_t grid_index(const VoxelKey& k) const {
+    return k.x + g_nx_ * (k.y + g_ny_ * static_cast<std::int64_t>(k.z)) - g_base_;
+  }
+  // After the grid walk: the border rule on the grid, then the voxels moved into the blocks,
+  // block by block, clearing the grid on the way.
+  void finish_dense(bool border) {
+    std::uint8_t* const g = grid_.data();
+    const std::int64_t sy = g_nx_, sz = g_nx_ * g_ny_;
+    if (border) {
+      known_memo_valid_ = false;  // blocks may have come and gone since the last frame
+      const std::int64_t offsets[6] = {1, -1, sy, -sy, sz, -sz};  // kFaceNeighbours in the grid
+      for_each_grid_voxel([&](std::int64_t i, const VoxelKey& k) {
+        if ((g[i] & (kGridFree | kGridOcc)) != kGridFree) return;
+        for (int f = 0; f < 6; ++f) {
+          if ((g[i + offsets[f]] & (kGridFree | kGridOcc)) != 0) continue;  // seen this frame
+          if (!known(k + kFaceNeighbours[f])) {
+            g[i] |= kGridDropped;  // a bit of its own: still "seen" for its neighbours
+            return;
+          }
+        }
+      });
+    }
+    std::uint32_t block_index = kNoBlock;
+    VoxelKey block_key{};
+    for_each_grid_voxel([&](std::int64_t i, const VoxelKey& k) {
+      const std::uint8_t bits = g[i];
+      g[i] = 0;
+      if ((bits & kGridDropped) != 0 || (bits & (kGridFree | kGridOcc)) == 0) return;
+      const VoxelKey bk = block_of(k);
+      if (block_index == kNoBlock || bk != block_key) {
+        block_key = bk;
+        block_index = slot(k).block_index;
+      }
+      Block& b = *blocks_[block_index];
+      const int li = local_index(k);
+      b.stamp[li] = frame_;
+      b.frame_state[li] = (bits & kGridOcc) != 0 ? kOcc : kFreeState;
+      touched_.push_back({block_index, static_cast<std::uint16_t>(li)});
+    });
+  }
+  // Calls f(grid index, key) for each non-zero grid voxel, block by block (rows of a block's
+  // eight voxels are tested eight bytes at a time).
+  template <class F>
+  void for_each_grid_voxel(F&& f) {
+    const std::uint8_t* const g = grid_.data();
+    for (std::int64_t z0 = 0; z0 < g_nz_; z0 += kBlockEdge) {
+      for (std::int64_t y0 = 0; y0 < g_ny_; y0 += kBlockEdge) {
+        for (std::int64_t x0 = 0; x0 < g_nx_; x0 += kBlockEdge) {
+          for (std::int64_t z = z0; z < z0 + kBlockEdge; ++z) {
+            for (std::int64_t y = y0; y < y0 + kBlockEdge; ++y) {
+              const std::int64_t row = x0 + g_nx_ * (y + g_ny_ * z);
+              std::uint64_t word;
+              std::memcpy(&word, g + row, sizeof word);
+              if (word == 0) continue;
+              for (std::int64_t x = 0; x < kBlockEdge; ++x) {
+                if (g[row + x] == 0) continue;
+                f(row + x, VoxelKey{static_cast<std::int32_t>(g_lo_.x + x0 + x), static_cast<std::int32_t>(g_lo_.y + y),
+                                    static_cast<std::int32_t>(g_lo_.z + z)});
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+  // Whether voxel `k` is known in the map (one-block memo: neighbours mostly share a block).
+  [[nodiscard]] bool known(const VoxelKey& k) {
+    const VoxelKey bk = block_of(k);
+    if (!(known_memo_valid_ && bk == known_memo_key_)) {
+      known_memo_key_ = bk;
+      known_memo_ = find(bk);
+      known_memo_valid_ = true;
+    }
+    return known_memo_ != nullptr && known_memo_->known[local_index(k)] != 0;
+  }
+
   void drop_free_bordering_unknown() {
-    static constexpr VoxelKey kFaces[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
     static constexpr int kOffsets[6] = {1, -1, kBlockEdge, -kBlockEdge, kBlockEdge * kBlockEdge, -kBlockEdge * kBlockEdge};
     constexpr int kMask = kBlockEdge - 1;
     drop_.clear();
@@ -396,7 +554,7 @@ class HashedOccupancyMap {
           nb = &b;
           ni = i + kOffsets[f];
         } else {
-          const VoxelKey n = key_at(b, i) + kFaces[f];
+          const VoxelKey n = key_at(b, i) + kFaceNeighbours[f];
           nb = find(block_of(n));
           ni = local_index(n);
         }
@@ -419,6 +577,12 @@ class HashedOccupancyMap {
   std::size_t used_ = 0;
   std::vector<Touched> touched_;
   std::vector<std::size_t> drop_;
+  std::vector<std::uint8_t> grid_;  // dense scratch, all zero between frames
+  VoxelKey g_lo_{};
+  std::int64_t g_nx_ = 0, g_ny_ = 0, g_nz_ = 0, g_base_ = 0;
+  const Block* known_memo_ = nullptr;
+  VoxelKey known_memo_key_{};
+  bool known_memo_valid_ = false;
   std::uint32_t frame_ = 0;
   static constexpr int kCacheBits = 3;
   static constexpr int kCacheEdge = 1 << kCacheBits;

@@ -1,0 +1,12 @@
+#pragma once
+/// \file
+/// `MOTH_ALWAYS_INLINE`: forces inlining of a few hot per-voxel and per-pixel helpers whose
+/// callers are too large for the compiler's own inlining budget (measured: the occupancy map's
+/// key computations were emitted out of line, about a fifth of a frame). Use sparingly, only
+/// where a benchmark shows the call.
+
+#if defined(__GNUC__) || defined(__clang__)
+#define MOTH_ALWAYS_INLINE [[gnu::always_inline]] inline
+#else
+#define MOTH_ALWAYS_INLINE inline
+#endif
