@@ -17,6 +17,12 @@ class ScriptedMap {
   void commit() {
     for (const auto& [k, s] : frame) map_state[k] = s;
   }
+  template <class Keep>
+  void commit(Keep&& keep) {
+    for (const auto& [k, s] : frame) {
+      if (keep(k, s)) map_state[k] = s;
+    }
+  }
   template <class C>
   void integrate(const C& c, const Eigen::Vector3f& o) {
     observe(c, o);
@@ -97,6 +103,48 @@ TEST(MotionDifferencer, Case2FreeForConsecutiveFramesDropsTheCandidate) {
   EXPECT_TRUE(d.is_candidate(kV));
   d.update(m);
   EXPECT_FALSE(d.is_candidate(kV)) << "three free frames in a row";
+}
+
+// With map updates and `hold_frames`, a candidate's occupied observations stay out of the map
+// for that many frames from its first, so it is reported every frame while it stands still;
+// then it is committed and case 3 makes it static. Free observations are always committed.
+TEST(MotionDifferencer, HoldFramesKeepAStandingCandidateOutOfTheMap) {
+  ScriptedMap m;
+  MotionDifferencerParams p = no_floor();
+  p.hold_frames = 4;
+  MotionDifferencer d(p);
+  const VoxelKey free_voxel{0, 0, 10};
+  m.map_state[kV] = Occupancy::kFree;
+  m.map_state[free_voxel] = Occupancy::kOccupied;
+  auto keep = [&](const VoxelKey& k, Occupancy o) { return o != Occupancy::kOccupied || !d.holds(k); };
+  for (int f = 0; f < 4; ++f) {
+    m.frame = {{kV, Occupancy::kOccupied}, {free_voxel, Occupancy::kFree}};
+    d.update(m);
+    ASSERT_EQ(d.dynamic_voxels(), std::vector<VoxelKey>{kV}) << "frame " << f;
+    EXPECT_TRUE(d.holds(kV));
+    EXPECT_FALSE(d.holds(free_voxel));
+    m.commit(keep);
+    EXPECT_EQ(m.state(kV), Occupancy::kFree) << "held out of the map, frame " << f;
+    EXPECT_EQ(m.state(free_voxel), Occupancy::kFree) << "free observations are committed";
+  }
+  m.frame = {{kV, Occupancy::kOccupied}};
+  d.update(m);
+  EXPECT_FALSE(d.holds(kV)) << "four frames since it became a candidate";
+  m.commit(keep);
+  EXPECT_EQ(m.state(kV), Occupancy::kOccupied);
+  d.update(m);
+  EXPECT_FALSE(d.is_candidate(kV)) << "case 3: now static";
+  // The study's literal rule holds nothing: the first commit absorbs a candidate.
+  MotionDifferencerParams lp = no_floor();
+  lp.hold_frames = 0;
+  MotionDifferencer literal(lp);
+  ScriptedMap lm;
+  lm.map_state[kV] = Occupancy::kFree;
+  lm.frame = {{kV, Occupancy::kOccupied}};
+  literal.update(lm);
+  EXPECT_FALSE(literal.holds(kV));
+  lm.commit([&](const VoxelKey& k, Occupancy o) { return o != Occupancy::kOccupied || !literal.holds(k); });
+  EXPECT_EQ(lm.state(kV), Occupancy::kOccupied);
 }
 
 TEST(MotionDifferencer, Case3OccupiedToOccupiedIsStatic) {

@@ -83,6 +83,14 @@ struct MotionDifferencerParams {
   /// a new viewpoint they turn occupied without anything having moved. The guard costs a moving
   /// object the voxels that touch static surfaces (feet on the floor, a hand on a desk).
   bool static_neighbour_guard = true;
+  /// With map updates, a candidate's occupied observations are held out of the map (see
+  /// `holds`) for this many frames after it became a candidate, so that a person who stops is
+  /// not absorbed into the static map within a few frames (case 3); after that it is committed
+  /// like everything else, so a moved chair still becomes static. 0: the study's literal rule,
+  /// nothing held (on the simulated Experiment 3 with map updates it loses the person at every
+  /// stop: 67 % of frames detected, 14 tracks; with 50: 94 %, 2 tracks). Default: 10 s at the
+  /// long throw's 5 Hz. ≥ 0.
+  int hold_frames = 50;
 
   void validate() const {
     require_in_range("MotionDifferencerParams.free_frames_to_clear", free_frames_to_clear, 1, 1000);
@@ -90,6 +98,7 @@ struct MotionDifferencerParams {
     require_in_range("MotionDifferencerParams.report_frames", report_frames, 1, 100000);
     require_in_range("MotionDifferencerParams.floor_min_voxels", floor_min_voxels, 1, 100000000);
     require_in_range("MotionDifferencerParams.floor_clearance_levels", floor_clearance_levels, 0, 1000);
+    require_in_range("MotionDifferencerParams.hold_frames", hold_frames, 0, 1000000);
   }
 };
 
@@ -120,9 +129,9 @@ class MotionDifferencer {
             break;
           }
           if (it == candidates_.end()) {
-            candidates_.emplace(k, Candidate{frame_, frame_, 0});
+            candidates_.emplace(k, Candidate{frame_, frame_, frame_, 0});
           } else {
-            it->second = Candidate{frame_, frame_, 0};
+            refresh(it->second);
           }
           break;
         case VoxelTransition::kOccupiedToOccupied:
@@ -131,7 +140,7 @@ class MotionDifferencer {
             if (p_.occupied_in_map_is_static || t == VoxelTransition::kUnknownToOccupied) {
               candidates_.erase(it);
             } else {
-              it->second = Candidate{frame_, frame_, 0};
+              refresh(it->second);
             }
           }
           break;
@@ -165,7 +174,15 @@ class MotionDifferencer {
 
   /// The dynamic voxels of the last frame, sorted.
   [[nodiscard]] const std::vector<VoxelKey>& dynamic_voxels() const noexcept { return dynamic_; }
-  /// Number of candidates held (reported or not).
+  /// True when the occupied observation of voxel `k` should stay out of the map this frame: it
+  /// is a candidate that became one fewer than `hold_frames` frames ago. Pass it to
+  /// `OccupancyMap::commit(keep)` as `keep = occupancy != kOccupied || !holds(key)`.
+  [[nodiscard]] bool holds(const VoxelKey& k) const {
+    if (p_.hold_frames == 0) return false;
+    const auto it = candidates_.find(k);
+    return it != candidates_.end() && frame_ - it->second.since < static_cast<std::int64_t>(p_.hold_frames);
+  }
+  /// Number of candidates (reported or not).
   [[nodiscard]] std::size_t candidate_count() const noexcept { return candidates_.size(); }
   /// True when `k` is a candidate.
   [[nodiscard]] bool is_candidate(const VoxelKey& k) const { return candidates_.count(k) != 0; }
@@ -184,15 +201,20 @@ class MotionDifferencer {
 
  private:
   struct Candidate {
+    std::int64_t since;  // frame it became a candidate
     std::int64_t last_observed;
     std::int64_t last_occupied;
     int free_streak;
   };
+  // Seen occupied again: fresh, but a candidate since its first frame.
+  void refresh(Candidate& c) const {
+    c.last_observed = c.last_occupied = frame_;
+    c.free_streak = 0;
+  }
 
   template <OccupancyMap M>
   static bool touches_occupied(const M& map, const VoxelKey& k) {
-    static constexpr VoxelKey kFaces[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-    for (const VoxelKey& d : kFaces) {
+    for (const VoxelKey& d : kFaceNeighbours) {
       if (map.state(k + d) == Occupancy::kOccupied) return true;
     }
     return false;

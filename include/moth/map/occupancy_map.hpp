@@ -98,7 +98,9 @@ struct BeamEnd {
 /// - `observe(points_world, origin)` and `observe(points_world, origin, no_return_directions)`:
 ///   compute the frame's observation (points and origin in the map frame, metres; directions
 ///   unit vectors, used by artificial endpoints), map unchanged;
-/// - `commit()`: apply the last observation; `integrate(points, origin)`: observe + commit;
+/// - `commit()`: apply the last observation; `commit(keep)`: apply only the voxels for which
+///   `keep(key, Occupancy)` is true (the rest leave the map as it was: a detector holds moving
+///   objects out of the map this way); `integrate(points, origin)`: observe + commit;
 /// - `state(key)`: the map's occupancy; `observed(key)`: the last observation's (kUnknown = not
 ///   seen this frame); `for_each_observed(f(key, Occupancy))`: the observation, each voxel once;
 /// - `for_each_voxel(f(key, Occupancy))`: every known voxel of the map;
@@ -109,6 +111,7 @@ concept OccupancyMap = requires(M& m, const M& cm, const Cloud3f& cloud, const E
   m.observe(cloud, origin);
   m.observe(cloud, origin, directions);
   m.commit();
+  m.commit([](const VoxelKey&, Occupancy) { return true; });
   m.integrate(cloud, origin);
   { cm.state(key) } -> std::same_as<Occupancy>;
   { cm.observed(key) } -> std::same_as<Occupancy>;

@@ -192,10 +192,20 @@ class OctomapOccupancyMap {
   /// observation has no further effect. The observation stays readable (`observed`,
   /// `for_each_observed`) until the next `observe`.
   void commit() {
+    commit([](const VoxelKey&, Occupancy) { return true; });
+  }
+  /// Applies the voxels of the last observation for which `keep(key, Occupancy)` is true; the
+  /// others leave the tree unchanged. Same once-only rule as `commit()`.
+  template <class Keep>
+  void commit(Keep&& keep) {
     if (!pending_) return;
     pending_ = false;
-    for (const octomap::OcTreeKey& k : free_) tree_.updateNode(k, false, true);
-    for (const octomap::OcTreeKey& k : occupied_) tree_.updateNode(k, true, true);
+    for (const octomap::OcTreeKey& k : free_) {
+      if (keep(from_octomap_key(k), Occupancy::kFree)) tree_.updateNode(k, false, true);
+    }
+    for (const octomap::OcTreeKey& k : occupied_) {
+      if (keep(from_octomap_key(k), Occupancy::kOccupied)) tree_.updateNode(k, true, true);
+    }
     tree_.updateInnerOccupancy();
   }
 

@@ -130,7 +130,10 @@ class VoxelMotionPipeline {
 
     map_.observe(cloud_.points, cloud_.origin, std::span<const Eigen::Vector3f>(cloud_.no_return_directions));
     differencer_.update(map_);
-    if (p_.map_updates) map_.commit();
+    if (p_.map_updates) {
+      // Candidates the differencer holds stay out of the map (a person who stops stays dynamic).
+      map_.commit([this](const VoxelKey& k, Occupancy o) { return o != Occupancy::kOccupied || !differencer_.holds(k); });
+    }
     out_.dynamic_voxels = differencer_.dynamic_voxels();
     out_.floor_level = differencer_.floor_level();
 
