@@ -12,9 +12,21 @@
 
 namespace moth {
 
+double VoxelStudyOptions::mapping_seconds() const {
+  if (mapping_duration) return *mapping_duration;
+  return protocol == StudyProtocol::kTracking ? 30.0 : 80.0;
+}
+
+double VoxelStudyOptions::tracking_seconds() const {
+  if (tracking_duration) return *tracking_duration;
+  return protocol == StudyProtocol::kTracking ? kStudyTrackingSeconds : 75.0;
+}
+
 void VoxelStudyOptions::validate() const {
-  require_in_range("VoxelStudyOptions.mapping_duration", mapping_duration, 10.0, 600.0);
-  require_in_range("VoxelStudyOptions.tracking_duration", tracking_duration, 40.0, 600.0);
+  require_in_range("VoxelStudyOptions.mapping_duration", mapping_seconds(), 10.0, 600.0);
+  // Six entries into the view need time; a walk in the tracking area does not.
+  const double min_tracking = protocol == StudyProtocol::kEntries ? 40.0 : 10.0;
+  require_in_range("VoxelStudyOptions.tracking_duration", tracking_seconds(), min_tracking, 600.0);
   require_in_range("VoxelStudyOptions.rate_hz", rate_hz, 0.1, 60.0);
   require_in_range("VoxelStudyOptions.resolution", resolution, 0.01f, 1.0f);
   require_positive("VoxelStudyOptions.gate", gate);
@@ -46,15 +58,26 @@ struct RunState {
   double seconds = 0.0;
 };
 
+sim::Scenario study_scene(const VoxelStudyOptions& o) {
+  if (o.protocol == StudyProtocol::kEntries) {
+    sim::HmdStudyParams sp;
+    sp.seed = o.seed;
+    sp.mapping_duration = o.mapping_seconds();
+    sp.tracking_duration = o.tracking_seconds();
+    return sim::hmd_study_scene(sp);
+  }
+  sim::HmdTrackingParams tp;
+  tp.seed = o.seed;
+  tp.mapping_duration = o.mapping_seconds();
+  tp.tracking_duration = o.tracking_seconds();
+  return sim::hmd_tracking_scene(tp);
+}
+
 }  // namespace
 
 VoxelStudyReport run_voxel_study(const VoxelStudyOptions& o) {
   o.validate();
-  sim::HmdStudyParams sp;
-  sp.seed = o.seed;
-  sp.mapping_duration = o.mapping_duration;
-  sp.tracking_duration = o.tracking_duration;
-  const sim::Scenario scenario = sim::hmd_study_scene(sp);
+  const sim::Scenario scenario = study_scene(o);
   const sim::DepthCameraParams cam_params = scenario.camera;
   const sim::DepthCamera camera(cam_params);
   const sim::AnyRig& rig = scenario.rig("hmd");
@@ -65,10 +88,14 @@ VoxelStudyReport run_voxel_study(const VoxelStudyOptions& o) {
   mp.max_range = -1.0f;
   RunState runs[2] = {RunState(Pipeline(model, HashedOccupancyMap(mp), o.pipeline), true),
                       RunState(Pipeline(model, HashedOccupancyMap(mp), o.pipeline), false)};
-  // The person appears once the headset rests on the table (see `hmd_study_scene`).
-  const double tracking_start = o.mapping_duration;
+  // Both scenes: the headset is put down at the end of mapping, and the person appears once
+  // it rests on the table. The put-down already counts as tracking (map frozen, nobody there).
+  const double tracking_start = o.mapping_seconds();
 
   VoxelStudyReport report;
+  report.protocol = o.protocol;
+  report.mapping_seconds = o.mapping_seconds();
+  report.tracking_seconds = o.tracking_seconds();
   sim::Rng rng = sim::Rng(o.seed).fork(77);
   const double span = (scenario.end - scenario.begin).seconds();
   const int frames = static_cast<int>(span * o.rate_hz);
@@ -80,11 +107,24 @@ VoxelStudyReport run_voxel_study(const VoxelStudyOptions& o) {
     const sim::Scene scene = scenario.world.snapshot(t);
     const sim::DepthFrame frame = camera.render(scene, T_world_sensor, rng);
     const std::vector<sim::ActorTruth> truth = sim::ground_truth(scenario.world, t);
+    StudyFrame sf;
+    sf.time = t.seconds();
     bool visible = false;
-    for (const auto& g : truth) visible = visible || sim::visibility(scene, g.id, camera, T_world_sensor).fraction() >= 0.1;
+    for (const auto& g : truth) {
+      const double fraction = sim::visibility(scene, g.id, camera, T_world_sensor).fraction();
+      visible = visible || fraction >= 0.1;
+      if (g.id == 1) {
+        sf.present = true;
+        sf.visible_fraction = fraction;
+        sf.speed = g.velocity.head<2>().norm();
+        sf.position = g.centre.head<2>();
+      }
+    }
+    if (tracking) report.frame_list.push_back(sf);
     if (visible && !was_visible) ++report.view_entries;
     was_visible = visible;
     if (visible) report.person_in_view_s += 1.0 / o.rate_hz;
+    if (visible && tracking) ++report.possible_frames;
 
     for (RunState& r : runs) {
       if (!r.run.map_updates) r.pipeline.set_map_updates(!tracking);
@@ -100,6 +140,22 @@ VoxelStudyReport run_voxel_study(const VoxelStudyOptions& o) {
         for (const auto& trk : out.tracks) r.mapping_tracks.insert(trk.id);
         continue;
       }
+      StudyRunFrame rf;
+      rf.dynamic_voxels = static_cast<std::int32_t>(out.dynamic_voxels.size());
+      rf.clusters = static_cast<std::int32_t>(out.clusters.size());
+      for (const ClassId c : out.cluster_labels) rf.person_clusters += c == classes::kPerson ? 1 : 0;
+      rf.detections = static_cast<std::int32_t>(out.detections.size());
+      rf.tracks = static_cast<std::int32_t>(out.tracks.size());
+      double nearest = o.gate;
+      for (const auto& trk : out.tracks) {
+        const double d = (sf.position - trk.state.head<2>()).norm();
+        if (sf.present && d <= nearest) {
+          nearest = d;
+          rf.track = trk.id;
+          rf.error = d;
+        }
+      }
+      r.run.frame_list.push_back(rf);
       PositionFrame pf;
       pf.time = t.seconds();
       for (const auto& g : truth) {
@@ -124,7 +180,7 @@ VoxelStudyReport run_voxel_study(const VoxelStudyOptions& o) {
     pp.gate = o.gate;
     pp.planar = true;
     r.run.position = evaluate_position_error(r.frames, pp);
-    r.run.detections_per_second = static_cast<double>(r.run.position.total.count) / o.tracking_duration;
+    r.run.detections_per_second = static_cast<double>(r.run.position.total.count) / report.tracking_seconds;
     r.run.tracks = static_cast<std::int64_t>(r.tracking_tracks.size());
     std::int64_t false_tracks = 0;
     for (const TrackId id : r.tracking_tracks) false_tracks += r.true_tracks.count(id) ? 0 : 1;

@@ -17,34 +17,79 @@ constexpr bool kSanitized = false;
 constexpr bool kSanitized = false;
 #endif
 
-// The HMD study's protocol on simulated data, both configurations; the goal of the voxel issue:
-// with the map frozen after mapping, mean total error below 0.10 m and moving error below 0.12 m
-// (the study: 0.112 / 0.140 m), no false tracks, and the person tracked on nearly every frame in
-// which they are in view.
+// Each protocol renders its frames and runs two pipelines on them: minutes under sanitizers,
+// whose target is memory errors — the pipeline tests exercise the same code there on small scenes.
+
+// Table 1 comes from the study's Experiment 3: a person walking inside a tracking area in view
+// for 97 s. The goal of the voxel issue: with the map frozen after mapping, mean total error
+// below 0.10 m and moving error below 0.12 m (the study: 0.112 / 0.140 m), the largest error
+// below the study's, no false tracks, and at least the study's detection rate (472 / 97 s).
 TEST(VoxelStudy, BeatsTheStudysTable1WithoutMapUpdates) {
-  // 785 rendered frames through two pipelines: minutes under sanitizers, whose target is memory
-  // errors — the pipeline tests exercise the same code there on small scenes.
   if (kSanitized) GTEST_SKIP() << "slow under sanitizers; the unsanitized build runs it";
-  VoxelStudyOptions o;
+  VoxelStudyOptions o;  // StudyProtocol::kTracking: 30 s mapping, 97 s walk
   const VoxelStudyReport r = run_voxel_study(o);
+  EXPECT_EQ(r.possible_frames, 485) << "the person stays in view throughout";
   const VoxelStudyRun& frozen = r.without_updates;
   EXPECT_LT(frozen.position.total.mean, 0.10);
   EXPECT_LT(frozen.position.moving.mean, 0.12);
   EXPECT_LT(frozen.position.total.max, kStudyVoxelNoUpdates.total_max);
+  EXPECT_GE(frozen.detections_per_second,
+            static_cast<double>(kStudyVoxelNoUpdates.total_n) / kStudyTrackingSeconds);
   EXPECT_EQ(frozen.false_tracks, 0);
   EXPECT_EQ(frozen.mapping_false_tracks, 0);
+  EXPECT_LE(frozen.tracks, 2) << "one person walking and stopping in view";
+  // With map updates, candidates are held out of the map while the person stands (the
+  // differencer's hold_frames): the same accuracy, and at least the study's detection rate
+  // (455 / 97 s) — with the literal rule the map absorbs the person at every stop.
+  const VoxelStudyRun& updated = r.with_updates;
+  EXPECT_LT(updated.position.total.mean, 0.10);
+  EXPECT_LT(updated.position.moving.mean, 0.12);
+  EXPECT_LT(updated.position.total.max, kStudyVoxelWithUpdates.total_max);
+  EXPECT_GE(updated.detections_per_second,
+            static_cast<double>(kStudyVoxelWithUpdates.total_n) / kStudyTrackingSeconds);
+  EXPECT_EQ(updated.false_tracks, 0);
+  EXPECT_LE(updated.tracks, 3) << "stops must not end the track";
+}
+
+// The study's Experiment 1: the person enters and leaves the view six times. One track per
+// entry, nothing tracked while mapping or where nobody is, and the person tracked on nearly every
+// frame in which they are in view.
+TEST(VoxelStudy, TracksEachEntryIntoTheView) {
+  if (kSanitized) GTEST_SKIP() << "slow under sanitizers; the unsanitized build runs it";
+  VoxelStudyOptions o;
+  o.protocol = StudyProtocol::kEntries;
+  const VoxelStudyReport r = run_voxel_study(o);
+  EXPECT_EQ(r.view_entries, 6);
+  for (const VoxelStudyRun* run : {&r.without_updates, &r.with_updates}) {
+    EXPECT_EQ(run->false_tracks, 0) << "map updates " << run->map_updates;
+    EXPECT_EQ(run->mapping_false_tracks, 0) << "map updates " << run->map_updates;
+  }
+  const VoxelStudyRun& frozen = r.without_updates;
   EXPECT_LE(frozen.tracks, r.view_entries + 1) << "one track per entry into the view, at most one split";
-  // At 5 Hz the person can give at most rate × time-in-view detections; ask for 85 % of them.
-  EXPECT_GE(static_cast<double>(frozen.position.total.count), 0.85 * o.rate_hz * r.person_in_view_s);
-  // With map updates the map absorbs whoever stands still (the study saw the same: 0.155 m).
-  EXPECT_LT(r.with_updates.position.moving.mean, 0.12);
-  EXPECT_EQ(r.with_updates.false_tracks, 0);
+  // At 5 Hz the person can give at most one detection per in-view frame; ask for 85 % of them.
+  EXPECT_GE(static_cast<double>(frozen.position.total.count), 0.85 * r.possible_frames);
 }
 
 TEST(VoxelStudy, InvalidOptionsThrow) {
   VoxelStudyOptions o;
   o.rate_hz = 0.0;
   EXPECT_THROW((void)run_voxel_study(o), InvalidArgument);
+  VoxelStudyOptions entries;
+  entries.protocol = StudyProtocol::kEntries;
+  entries.tracking_duration = 20.0;  // too short for six entries; fine for the tracking area
+  EXPECT_THROW((void)run_voxel_study(entries), InvalidArgument);
+}
+
+TEST(VoxelStudy, DurationsDefaultPerProtocol) {
+  VoxelStudyOptions o;
+  EXPECT_EQ(o.protocol, StudyProtocol::kTracking);
+  EXPECT_DOUBLE_EQ(o.mapping_seconds(), 30.0);
+  EXPECT_DOUBLE_EQ(o.tracking_seconds(), kStudyTrackingSeconds);
+  o.protocol = StudyProtocol::kEntries;
+  EXPECT_DOUBLE_EQ(o.mapping_seconds(), 80.0);
+  EXPECT_DOUBLE_EQ(o.tracking_seconds(), 75.0);
+  o.tracking_duration = 60.0;
+  EXPECT_DOUBLE_EQ(o.tracking_seconds(), 60.0);
 }
 
 }  // namespace

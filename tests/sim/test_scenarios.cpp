@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "moth/sim.hpp"
@@ -91,8 +92,54 @@ TEST(SimScenarios, HmdStudyProtocol) {
   EXPECT_LT(visible_frames, frames * 3 / 4);
 }
 
+// Paper 000 section 7.3 (Experiment 3, Table 1): nobody while mapping; then, from the table, one
+// person walks inside a tracking area in view for 97 s, standing still about a fifth of the time.
+TEST(SimScenarios, HmdTrackingProtocol) {
+  const Scenario sc = hmd_tracking_scene();
+  const DepthCamera cam(sc.camera);
+  const AnyRig& rig = sc.rig("hmd");
+  const auto& hmd = std::get<HeadMountedRig>(rig.get());
+  EXPECT_NEAR(hmd.static_from(), 32.0, 1e-12);
+  EXPECT_NEAR(sc.end.seconds() - hmd.static_from(), 97.0, 1e-9);
+  for (int f = 0; f < 160; ++f) {  // 5 Hz frames before 32 s
+    EXPECT_TRUE(ground_truth(sc.world, at(0.2 * f)).empty()) << "t = " << 0.2 * f;
+  }
+  const Vector3d eye = rig.pose(at(hmd.static_from())).translation();
+  int frames = 0, visible_frames = 0, stationary_frames = 0;
+  double nearest = 1e9;
+  for (int f = 0; hmd.static_from() + 0.2 * f < sc.end.seconds(); ++f, ++frames) {
+    const Timestamp t = at(hmd.static_from() + 0.2 * f);
+    const auto truth = ground_truth(sc.world, t);
+    ASSERT_EQ(truth.size(), 1u) << "t = " << t.seconds();
+    ASSERT_EQ(truth[0].id, 1);
+    const Visibility vis = visibility(sc.world.snapshot(t), 1, cam, rig.pose(t));
+    visible_frames += vis.fraction() >= 0.1;
+    stationary_frames += truth[0].velocity.norm() < 0.1;
+    nearest = std::min(nearest, (truth[0].centre - eye).head<2>().norm());
+  }
+  EXPECT_EQ(frames, 485);
+  EXPECT_GE(visible_frames, 0.9 * frames);
+  EXPECT_GE(nearest, 1.0) << "the person keeps 1 m from the camera";
+  const double stationary_share = static_cast<double>(stationary_frames) / frames;
+  EXPECT_GE(stationary_share, 0.15);
+  EXPECT_LE(stationary_share, 0.35);
+
+  // Deterministic from the seed: equal seeds give the same walk, another seed another one.
+  const Scenario same = hmd_tracking_scene(), other = hmd_tracking_scene({.seed = kDefaultSeed + 1});
+  bool differs = false;
+  for (double t = hmd.static_from(); t < sc.end.seconds(); t += 3.7) {
+    const auto g = ground_truth(sc.world, at(t));
+    EXPECT_TRUE(same_truth(g, ground_truth(same.world, at(t)))) << "t = " << t;
+    EXPECT_TRUE(moth::is_valid_rigid(same.rig("hmd").pose(at(t))));
+    EXPECT_TRUE(same.rig("hmd").pose(at(t)).isApprox(rig.pose(at(t))));
+    differs |= !same_truth(g, ground_truth(other.world, at(t)));
+  }
+  EXPECT_TRUE(differs);
+}
+
 TEST(SimScenarios, AllScenariosBuildAndStayConsistent) {
-  const Scenario scenes[] = {hmd_study_scene(), multi_person_room(), robot_arm_cell(), drone_scene()};
+  const Scenario scenes[] = {hmd_study_scene(), hmd_tracking_scene(), multi_person_room(), robot_arm_cell(),
+                             drone_scene()};
   for (const auto& sc : scenes) {
     EXPECT_FALSE(sc.rigs.empty()) << sc.name;
     EXPECT_LT(sc.begin, sc.end) << sc.name;
@@ -125,6 +172,8 @@ TEST(SimScenarios, InvalidParametersThrow) {
   EXPECT_THROW((void)multi_person_room({.people = -1}), moth::InvalidArgument);
   EXPECT_THROW((void)multi_person_room({.people = 40}), moth::InvalidArgument);
   EXPECT_THROW((void)hmd_study_scene({.mapping_duration = 5.0}), moth::InvalidArgument);
+  EXPECT_THROW((void)hmd_tracking_scene({.tracking_duration = 5.0}), moth::InvalidArgument);
+  EXPECT_THROW((void)hmd_tracking_scene({.stop_share = 0.6}), moth::InvalidArgument);
   EXPECT_THROW((void)robot_arm_cell({.duration = 0.0}), moth::InvalidArgument);
   EXPECT_THROW((void)drone_scene({.duration = 5.0, .throw_time = 6.0}), moth::InvalidArgument);
   World w;

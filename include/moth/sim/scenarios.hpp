@@ -3,10 +3,13 @@
 /// Ready-made simulated scenes: worlds, rigs and a suggested depth camera, each built
 /// deterministically from a seed. These are moth's built-in default data.
 ///
-/// - `hmd_study_scene`: paper 000 section 7, first data set — an 8 × 6 m room with desks, a
-///   pillar, a monitor and a glass panel; a HoloLens 2 maps it for ~80 s with nobody around, is
-///   put on a table, then one person walks for ~75 s entering and leaving the depth camera's view
-///   six times.
+/// - `hmd_study_scene`: paper 000 section 7, first data set (Experiment 1) — an 8 × 6 m room with
+///   desks, a pillar, a monitor and a glass panel; a HoloLens 2 maps it for ~80 s with nobody
+///   around, is put on a table, then one person walks for ~75 s entering and leaving the depth
+///   camera's view six times.
+/// - `hmd_tracking_scene`: paper 000 section 7.3 (Experiment 3, Table 1) — the same room and
+///   mapping walk (~30 s), then one person walks for 97 s inside a tracking area in the view,
+///   with stops for about a fifth of the time.
 /// - `multi_person_room`: several people walking random waypoint loops in a 10 × 8 m room, seen
 ///   by a static rig in a corner and by a head-mounted rig walking around.
 /// - `robot_arm_cell`: a moving robot arm in a cluttered cell (paper 000's second data set), a
@@ -97,31 +100,27 @@ inline void add_room(World& world, const RoomParams& r) {
   wall(r.length, 0.0, r.length + t, r.width, 0.0, h);
 }
 
-/// Parameters of `hmd_study_scene`.
-struct HmdStudyParams {
-  std::uint64_t seed = kDefaultSeed;
-  double mapping_duration = 80.0;   ///< Headset worn, nobody present, s, in [10, 600].
-  double tracking_duration = 75.0;  ///< Headset on the table, person walking, s, in [40, 600].
-  double walking_speed = 0.8;       ///< The person's speed, m/s, in [0.5, 1.6].
-  void validate() const {
-    require_in_range("HmdStudyParams.mapping_duration", mapping_duration, 10.0, 600.0);
-    require_in_range("HmdStudyParams.tracking_duration", tracking_duration, 40.0, 600.0);
-    require_in_range("HmdStudyParams.walking_speed", walking_speed, 0.5, 1.6);
-  }
+namespace detail {
+
+/// What `hmd_room` builds: paper 000's HMD room with the headset, before anyone walks in.
+struct HmdRoom {
+  Scenario scenario;  ///< Room, furniture and rig "hmd"; no actors yet, no time span.
+  /// Where the headset rests, `T_world_sensor` (optical frame), from `static_from` on.
+  Rigid3d T_world_table = Rigid3d::Identity();
+  double static_from = 0.0;  ///< s; the headset is on the table, static, from then on.
 };
 
-/// The HMD study scene (paper 000 section 7). Rig "hmd" (a `HeadMountedRig`); the person has
-/// id 1 and walks from the doorway through the view to the left of the table, then crosses the
-/// view five more times between the two sides of the table (six entries in all).
-[[nodiscard]] inline Scenario hmd_study_scene(const HmdStudyParams& params = {}) {
-  params.validate();
-  Rng rng(params.seed);
-  Scenario s;
-  s.name = "hmd";
+/// The part both HMD experiments share (paper 000 section 7): an 8 × 6 m room with two desks and
+/// a monitor, the rig's table, a pillar, a cabinet and a glass panel; the wearer maps it with
+/// the headset on from t = 0 (loops with pauses, jittered from `rng`) and puts it on the table
+/// at `mapping_duration` (seconds), looking into the room along +x.
+[[nodiscard]] inline HmdRoom hmd_room(Rng& rng, std::string name, double mapping_duration) {
+  HmdRoom out;
+  Scenario& s = out.scenario;
+  s.name = std::move(name);
   s.camera = hololens2_long_throw();
   const RoomParams room{};
   add_room(s.world, room);
-  // Furniture: two desks with a monitor, the rig's table, a pillar, a cabinet, a glass panel.
   s.world.add_static(Box3{Eigen::Vector3d(2.2, 5.45, 0.375), Eigen::Vector3d(1.6, 0.8, 0.75), 0.0});
   s.world.add_static(Box3{Eigen::Vector3d(5.0, 5.45, 0.375), Eigen::Vector3d(1.6, 0.8, 0.75), 0.0});
   s.world.add_static(Box3{Eigen::Vector3d(5.0, 5.6, 0.98), Eigen::Vector3d(0.6, 0.05, 0.42), 0.0});
@@ -147,13 +146,41 @@ struct HmdStudyParams {
     hp.walk.waypoints.push_back({jitter(1.6, 4.0), 1.0});
   }
   hp.walk.waypoints.push_back({Eigen::Vector2d(1.3, 3.0), 0.0});
-  hp.put_down_time = params.mapping_duration;
+  hp.put_down_time = mapping_duration;
   hp.put_down_duration = 2.0;
   hp.T_world_table = look_yaw_pitch(Eigen::Vector3d(0.6, 3.0, 0.82), 0.0, -0.08);
+  out.T_world_table = hp.T_world_table;
+  out.static_from = hp.put_down_time + hp.put_down_duration;
   s.rigs.push_back({"hmd", HeadMountedRig(hp)});
+  return out;
+}
 
-  // The person: appears outside the doorway once the headset rests on the table.
-  const double t0 = params.mapping_duration + hp.put_down_duration;
+}  // namespace detail
+
+/// Parameters of `hmd_study_scene`.
+struct HmdStudyParams {
+  std::uint64_t seed = kDefaultSeed;
+  double mapping_duration = 80.0;   ///< Headset worn, nobody present, s, in [10, 600].
+  double tracking_duration = 75.0;  ///< Headset on the table, person walking, s, in [40, 600].
+  double walking_speed = 0.8;       ///< The person's speed, m/s, in [0.5, 1.6].
+  void validate() const {
+    require_in_range("HmdStudyParams.mapping_duration", mapping_duration, 10.0, 600.0);
+    require_in_range("HmdStudyParams.tracking_duration", tracking_duration, 40.0, 600.0);
+    require_in_range("HmdStudyParams.walking_speed", walking_speed, 0.5, 1.6);
+  }
+};
+
+/// The HMD study's first data set (paper 000 section 7, Experiment 1): the room of
+/// `detail::hmd_room`, rig "hmd" (a `HeadMountedRig`); the person has id 1, appears at the
+/// doorway once the headset rests on the table, walks through the view to the left of the table,
+/// then crosses the view five more times between the two sides of the table (six entries in all).
+[[nodiscard]] inline Scenario hmd_study_scene(const HmdStudyParams& params = {}) {
+  params.validate();
+  Rng rng(params.seed);
+  detail::HmdRoom room = detail::hmd_room(rng, "hmd", params.mapping_duration);
+  Scenario s = std::move(room.scenario);
+
+  const double t0 = room.static_from;
   PersonParams pp;
   pp.id = 1;
   pp.height = rng.uniform(1.6, 1.85);
@@ -166,8 +193,10 @@ struct HmdStudyParams {
   w.push_back({Eigen::Vector2d(5.2, 1.6), 0.0});
   w.push_back({left, 2.0});
   const Eigen::Vector2d middles[5] = {{4.0, 2.6}, {5.2, 3.6}, {3.2, 3.3}, {4.0, 1.3}, {3.6, 4.0}};
+  const double j = 0.15;
   for (int k = 0; k < 5; ++k) {
-    w.push_back({jitter(middles[k].x(), middles[k].y()), rng.uniform(1.0, 3.0)});
+    const Eigen::Vector2d m(middles[k].x() + rng.uniform(-j, j), middles[k].y() + rng.uniform(-j, j));
+    w.push_back({m, rng.uniform(1.0, 3.0)});
     w.push_back({k % 2 == 0 ? right : left, 2.0});
   }
   pp.appear_time = t0;
@@ -176,6 +205,110 @@ struct HmdStudyParams {
 
   s.begin = Timestamp::from_seconds(0.0);
   s.end = Timestamp::from_seconds(t0 + params.tracking_duration);
+  return s;
+}
+
+/// Parameters of `hmd_tracking_scene`.
+struct HmdTrackingParams {
+  std::uint64_t seed = kDefaultSeed;
+  double mapping_duration = 30.0;   ///< Headset worn, nobody present, s, in [10, 600].
+  /// Headset on the table, the person walking in the tracking area, s, in [10, 600] (the study:
+  /// 97 s).
+  double tracking_duration = 97.0;
+  double walking_speed = 0.8;  ///< The person's speed between stops, m/s, in [0.5, 1.6].
+  /// Share of the tracking time the person stands still, in [0, 0.5] (the study: 103 of 472
+  /// detections stationary, ~22 %). Each stop lasts 2–4 s.
+  double stop_share = 0.22;
+  void validate() const {
+    require_in_range("HmdTrackingParams.mapping_duration", mapping_duration, 10.0, 600.0);
+    require_in_range("HmdTrackingParams.tracking_duration", tracking_duration, 10.0, 600.0);
+    require_in_range("HmdTrackingParams.walking_speed", walking_speed, 0.5, 1.6);
+    require_in_range("HmdTrackingParams.stop_share", stop_share, 0.0, 0.5);
+  }
+};
+
+/// The HMD study's tracking-accuracy data set (paper 000 section 7.3, Experiment 3, Table 1):
+/// the room and mapping walk of `hmd_study_scene` (see `detail::hmd_room`), rig "hmd"; once the
+/// headset rests on the table, one person (id 1) walks for `tracking_duration` inside a
+/// tracking area in the depth camera's view — random waypoints 1.5–4 m from the camera and at
+/// most 28° off its axis (the long-throw half field of view is ~37°), clear of the pillar and
+/// the desks — stopping for 2–4 s at some of them so that about `stop_share` of the time is
+/// stationary. The person appears standing at the first waypoint (the study registered its
+/// tracker on the first stops) and is in view throughout. Deterministic for a given seed.
+[[nodiscard]] inline Scenario hmd_tracking_scene(const HmdTrackingParams& params = {}) {
+  params.validate();
+  Rng rng(params.seed);
+  detail::HmdRoom room = detail::hmd_room(rng, "hmd-tracking", params.mapping_duration);
+  Scenario s = std::move(room.scenario);
+
+  // The tracking area, in the camera's floor-plane polar coordinates.
+  const Eigen::Vector2d eye = room.T_world_table.translation().head<2>();
+  const Eigen::Vector2d axis = room.T_world_table.linear().col(2).head<2>().normalized();
+  const double min_range = 1.5, max_range = 4.0, max_bearing = 28.0 * 3.14159265358979323846 / 180.0;
+  const Eigen::Vector2d pillar(4.6, 2.0);
+  const double pillar_clearance = 0.6;          // pillar radius 0.25 + a person's half width
+  const double min_y = 1.0, max_y = 4.5;        // off the y = 0 wall, 0.55 m short of the desks
+  auto in_area = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d d = p - eye;
+    const double range = d.norm();
+    const double bearing = std::atan2(axis.x() * d.y() - axis.y() * d.x(), axis.dot(d));
+    return range >= min_range && range <= max_range && std::abs(bearing) <= max_bearing &&
+           (p - pillar).norm() >= pillar_clearance && p.y() >= min_y && p.y() <= max_y;
+  };
+  // The inner arc is not convex, and the pillar is an obstacle: check the whole segment.
+  auto walkable = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const int steps = static_cast<int>(std::ceil((b - a).norm() / 0.05));
+    for (int k = 0; k <= steps; ++k) {
+      if (!in_area(a + (b - a) * (static_cast<double>(k) / steps))) return false;
+    }
+    return true;
+  };
+  auto random_point = [&] {
+    Eigen::Vector2d p;
+    do {
+      const double range = rng.uniform(min_range, max_range);
+      const double bearing = rng.uniform(-max_bearing, max_bearing);
+      const double c = std::cos(bearing), sn = std::sin(bearing);
+      p = eye + range * Eigen::Vector2d(c * axis.x() - sn * axis.y(), sn * axis.x() + c * axis.y());
+    } while (!in_area(p));
+    return p;
+  };
+
+  const double t0 = room.static_from, t_end = t0 + params.tracking_duration;
+  PersonParams pp;
+  pp.id = 1;
+  pp.height = rng.uniform(1.6, 1.85);
+  pp.path.speed = params.walking_speed;
+  pp.path.start_time = t0;
+  auto& w = pp.path.waypoints;
+  // A stop first: the study registered its tracker on the first stationary samples.
+  double t = t0, stopped = params.stop_share > 0.0 ? rng.uniform(2.0, 4.0) : 0.0;
+  w.push_back({random_point(), stopped});
+  t += stopped;
+  // Walks of 1–3 m between waypoints; stop whenever the stationary share has fallen below its
+  // target, which keeps it near `stop_share` over any stretch of a few stops.
+  while (t < t_end || w.size() < 2) {
+    Eigen::Vector2d next;
+    double length = 0.0;
+    do {
+      next = random_point();
+      length = (next - w.back().position).norm();
+    } while (length < 1.0 || length > 3.0 || !walkable(w.back().position, next));
+    t += length / params.walking_speed;
+    double pause = 0.0;
+    if (stopped < params.stop_share * (t - t0)) {
+      pause = rng.uniform(2.0, 4.0);
+      stopped += pause;
+      t += pause;
+    }
+    w.push_back({next, pause});
+  }
+  pp.appear_time = t0;
+  pp.vanish_time = t_end;
+  s.world.add_actor(Person(pp));
+
+  s.begin = Timestamp::from_seconds(0.0);
+  s.end = Timestamp::from_seconds(t_end);
   return s;
 }
 
