@@ -53,7 +53,8 @@ struct HashedOccupancyMapParams : OccupancyMapParams {
   /// A frame's beams are walked in a dense byte grid over their bounding box (one byte a voxel,
   /// reused between frames) when the box has at most this many voxels, and the result moved into
   /// the blocks once per voxel afterwards; larger frames walk the blocks directly. The result is
-  /// the same either way (tested); the grid is several times faster. 0: always walk the blocks.
+  /// the same either way (tested); the grid is faster (a long-throw frame with a beam per point:
+  /// 15 → 10 ms). 0: always walk the blocks.
   std::size_t max_scratch_voxels = std::size_t{1} << 23;
 
   void validate() const {
@@ -124,13 +125,10 @@ class HashedOccupancyMap {
         setup_grid(key_of(lo), key_of(hi))) {
       // Pass 2: walk the beams in the grid, setting bits (occupied wins by bitwise or).
       std::uint8_t* const g = grid_.data();
-      const std::int64_t sy = g_nx_, sz = g_nx_ * g_ny_;
       for_each_beam(points, origin, no_return_directions, [&](const Eigen::Vector3f& end, const VoxelKey& key, bool hit) {
         const std::int64_t e = grid_index(key);
         if (hit && one_per_voxel && (g[e] & kGridOcc) != 0) return;
-        traverse_voxels(origin, end, p_.resolution, [&](const VoxelKey& k) {
-          g[k.x + sy * k.y + sz * static_cast<std::int64_t>(k.z) - g_base_] |= kGridFree;
-        });
+        traverse_voxels(origin, end, p_.resolution, [&](const VoxelKey& k) { g[grid_index(k)] |= kGridFree; });
         if (hit) g[e] |= kGridOcc;
       });
       finish_dense(border);
