@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstdint>
+
 #include "moth/pipeline/voxel_study.hpp"
 
 namespace moth {
@@ -24,31 +26,29 @@ constexpr bool kSanitized = false;
 // for 97 s. The goal of the voxel issue: with the map frozen after mapping, mean total error
 // below 0.10 m and moving error below 0.12 m (the study: 0.112 / 0.140 m), the largest error
 // below the study's, no false tracks, and at least the study's detection rate (472 / 97 s).
+// Table 1's bounds for one configuration against the study's column for it.
+void expect_beats(const VoxelStudyRun& run, const StudyTableColumn& study, std::int64_t max_tracks) {
+  SCOPED_TRACE(run.map_updates ? "map updates" : "no map updates");
+  EXPECT_LT(run.position.total.mean, 0.10);
+  EXPECT_LT(run.position.moving.mean, 0.12);
+  EXPECT_LT(run.position.total.max, study.total_max);
+  EXPECT_GE(run.detections_per_second, static_cast<double>(study.total_n) / kStudyTrackingSeconds);
+  EXPECT_EQ(run.false_tracks, 0);
+  EXPECT_EQ(run.mapping_false_tracks, 0);
+  EXPECT_LE(run.tracks, max_tracks) << "one person walking and stopping in view";
+}
+
 TEST(VoxelStudy, BeatsTheStudysTable1WithoutMapUpdates) {
   if (kSanitized) GTEST_SKIP() << "slow under sanitizers; the unsanitized build runs it";
   VoxelStudyOptions o;  // StudyProtocol::kTracking: 30 s mapping, 97 s walk
   const VoxelStudyReport r = run_voxel_study(o);
   EXPECT_EQ(r.possible_frames, 485) << "the person stays in view throughout";
-  const VoxelStudyRun& frozen = r.without_updates;
-  EXPECT_LT(frozen.position.total.mean, 0.10);
-  EXPECT_LT(frozen.position.moving.mean, 0.12);
-  EXPECT_LT(frozen.position.total.max, kStudyVoxelNoUpdates.total_max);
-  EXPECT_GE(frozen.detections_per_second,
-            static_cast<double>(kStudyVoxelNoUpdates.total_n) / kStudyTrackingSeconds);
-  EXPECT_EQ(frozen.false_tracks, 0);
-  EXPECT_EQ(frozen.mapping_false_tracks, 0);
-  EXPECT_LE(frozen.tracks, 2) << "one person walking and stopping in view";
+  expect_beats(r.without_updates, kStudyVoxelNoUpdates, 2);
   // With map updates, candidates are held out of the map while the person stands (the
   // differencer's hold_frames): the same accuracy, and at least the study's detection rate
-  // (455 / 97 s) — with the literal rule the map absorbs the person at every stop.
-  const VoxelStudyRun& updated = r.with_updates;
-  EXPECT_LT(updated.position.total.mean, 0.10);
-  EXPECT_LT(updated.position.moving.mean, 0.12);
-  EXPECT_LT(updated.position.total.max, kStudyVoxelWithUpdates.total_max);
-  EXPECT_GE(updated.detections_per_second,
-            static_cast<double>(kStudyVoxelWithUpdates.total_n) / kStudyTrackingSeconds);
-  EXPECT_EQ(updated.false_tracks, 0);
-  EXPECT_LE(updated.tracks, 3) << "stops must not end the track";
+  // (455 / 97 s) — with the literal rule the map absorbs the person at every stop, and stops
+  // must not end the track.
+  expect_beats(r.with_updates, kStudyVoxelWithUpdates, 3);
 }
 
 // The study's Experiment 1: the person enters and leaves the view six times. One track per
