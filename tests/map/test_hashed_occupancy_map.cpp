@@ -119,7 +119,9 @@ TEST(HashedOccupancyMap, EvictionBoundsMemoryOnATenMinuteWalk) {
 // The dense scratch grid is a fast path only: on random clouds (clustered surfaces, scattered
 // points, non-finite points) seen from a moving origin, under every combination of beam mode,
 // border rule, range cut and artificial endpoints, it gives the same observation and the same
-// map as walking the blocks directly, frame by frame.
+// map as walking the blocks directly, frame by frame. Both of the grid's ways of reaching the
+// beams are covered: point by point when the range limit may cut beams, and the batched index
+// pass (`voxel_grid_indices`) otherwise.
 TEST(HashedOccupancyMapProperty, ScratchGridMatchesWalkingTheBlocks) {
   using States = std::map<VoxelKey, Occupancy>;
   auto observed = [](const HashedOccupancyMap& m) {
@@ -135,13 +137,14 @@ TEST(HashedOccupancyMapProperty, ScratchGridMatchesWalkingTheBlocks) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   int compared = 0;
-  for (int config = 0; config < 16; ++config) {
+  for (int config = 0; config < 24; ++config) {
     HashedOccupancyMapParams p;
     p.resolution = (config & 8) ? 0.05f : 0.1f;
     p.beams = (config & 1) ? BeamMode::kEveryPoint : BeamMode::kOnePerEndpointVoxel;
     p.free_border = (config & 2) ? FreeBorderRule::kKeepAll : FreeBorderRule::kUnknownInMap;
-    p.max_range = (config & 4) ? 2.5f : -1.0f;
-    p.artificial_endpoint_range = (config & 4) ? 1.5f : 0.0f;
+    // 2.5 m cuts beams (the per-beam path); 20 m cuts none (the batched per-point path).
+    p.max_range = (config & 4) ? 2.5f : ((config & 16) ? 20.0f : -1.0f);
+    p.artificial_endpoint_range = (config & 20) ? 1.5f : 0.0f;
     HashedOccupancyMapParams direct = p;
     direct.max_scratch_voxels = 0;
     HashedOccupancyMap fast(p), slow(direct);
@@ -170,7 +173,7 @@ TEST(HashedOccupancyMapProperty, ScratchGridMatchesWalkingTheBlocks) {
       ++compared;
     }
   }
-  EXPECT_EQ(compared, 64);
+  EXPECT_EQ(compared, 96);
 }
 
 // A frame whose box exceeds the scratch limit (a far outlier) takes the direct walk and still

@@ -22,11 +22,13 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "moth/core/error.hpp"
 #include "moth/core/inline.hpp"
 #include "moth/core/point_cloud.hpp"
+#include "moth/geometry/voxel_batch.hpp"
 #include "moth/geometry/voxel_key.hpp"
 #include "moth/geometry/voxel_traversal.hpp"
 #include "moth/map/occupancy_map.hpp"
@@ -108,14 +110,10 @@ class HashedOccupancyMap {
     const std::size_t n = traits::size(points);
     const bool one_per_voxel = p_.beams != BeamMode::kEveryPoint;
     // Pass 1: the box the beams can reach (points and origin; artificial endpoints lie within
-    // their range of the origin). One comparison chain a point, no key arithmetic.
-    Eigen::Vector3f lo = origin, hi = origin;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3f p = traits::point(points, i);
-      if (!voxel_in_range(p, p_.resolution)) continue;
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
+    // their range of the origin). Skipped points are replaced by the origin, branch-free.
+    const float* const xyz = packed_xyz(points);
+    const PointBox box = accepted_points_box(xyz, n, origin, p_.resolution);
+    Eigen::Vector3f lo = box.lo, hi = box.hi;
     if (p_.artificial_endpoint_range > 0.0f && !no_return_directions.empty()) {
       lo = lo.cwiseMin(origin - Eigen::Vector3f::Constant(p_.artificial_endpoint_range));
       hi = hi.cwiseMax(origin + Eigen::Vector3f::Constant(p_.artificial_endpoint_range));
@@ -123,14 +121,40 @@ class HashedOccupancyMap {
     const bool border = p_.free_border == FreeBorderRule::kUnknownInMap;
     if (voxel_in_range(lo, p_.resolution) && voxel_in_range(hi, p_.resolution) &&
         setup_grid(key_of(lo), key_of(hi))) {
-      // Pass 2: walk the beams in the grid, setting bits (occupied wins by bitwise or).
       std::uint8_t* const g = grid_.data();
-      for_each_beam(points, origin, no_return_directions, [&](const Eigen::Vector3f& end, const VoxelKey& key, bool hit) {
-        const std::int64_t e = grid_index(key);
-        if (hit && one_per_voxel && (g[e] & kGridOcc) != 0) return;
-        traverse_voxels(origin, end, p_.resolution, [&](const VoxelKey& k) { g[grid_index(k)] |= kGridFree; });
-        if (hit) g[e] |= kGridOcc;
-      });
+      if (!beams_may_be_cut(box, origin)) {
+        // Pass 2: the grid index of every point's voxel; pass 3: the beams, one test a point
+        // before any walking (with one beam per endpoint voxel, most points end in a voxel
+        // already occupied this frame). In chunks, so the indices stay in the L1 cache.
+        const VoxelGridShape shape{g_lo_, static_cast<std::int32_t>(g_nx_), static_cast<std::int32_t>(g_ny_),
+                                   static_cast<std::int32_t>(g_nz_)};
+        constexpr std::size_t kChunk = 2048;
+        point_index_.resize(std::min(n, kChunk));
+        std::int32_t* const index = point_index_.data();
+        for (std::size_t begin = 0; begin < n; begin += kChunk) {
+          const std::size_t count = std::min(kChunk, n - begin);
+          const float* const chunk = xyz + 3 * begin;
+          skipped_ += static_cast<std::int64_t>(voxel_grid_indices(chunk, count, p_.resolution, shape, index));
+          for (std::size_t i = 0; i < count; ++i) {
+            const std::int32_t e = index[i];
+            if (e < 0 || (one_per_voxel && (g[e] & kGridOcc) != 0)) continue;
+            walk_grid(origin, Eigen::Vector3f(chunk[3 * i], chunk[3 * i + 1], chunk[3 * i + 2]));
+            g[e] |= kGridOcc;
+          }
+        }
+        for_each_artificial_beam(origin, no_return_directions, [&](const Eigen::Vector3f& end, const VoxelKey&) {
+          walk_grid(origin, end);
+        });
+      } else {
+        // Pass 2: walk the beams in the grid, setting bits (occupied wins by bitwise or).
+        for_each_beam(points, origin, no_return_directions,
+                      [&](const Eigen::Vector3f& end, const VoxelKey& key, bool hit) {
+                        const std::int64_t e = grid_index(key);
+                        if (hit && one_per_voxel && (g[e] & kGridOcc) != 0) return;
+                        walk_grid(origin, end);
+                        if (hit) g[e] |= kGridOcc;
+                      });
+      }
       finish_dense(border);
       return;
     }
@@ -428,7 +452,16 @@ class HashedOccupancyMap {
       }
       f(end, key, hit);
     }
+    for_each_artificial_beam(origin, no_return_directions,
+                             [&](const Eigen::Vector3f& end, const VoxelKey& key) { f(end, key, false); });
+  }
+  // Calls f(end, key of end) for each artificial endpoint (none when they are off); counts the
+  // skipped directions.
+  template <class F>
+  MOTH_ALWAYS_INLINE void for_each_artificial_beam(const Eigen::Vector3f& origin,
+                                                   std::span<const Eigen::Vector3f> no_return_directions, F&& f) {
     if (p_.artificial_endpoint_range <= 0.0f) return;
+    const float inv_res = 1.0f / p_.resolution;
     for (const Eigen::Vector3f& d : no_return_directions) {
       if (!d.allFinite() || !(d.squaredNorm() > 0.0f)) {
         ++skipped_;
@@ -439,8 +472,39 @@ class HashedOccupancyMap {
         ++skipped_;
         continue;
       }
-      f(end, detail::voxel_of_scaled(end, inv_res), false);
+      f(end, detail::voxel_of_scaled(end, inv_res));
     }
+  }
+  // The points as packed x, y, z floats: the cloud's own storage when it is laid out so
+  // (`Cloud3f`, `Matrix3Xf`), else a copy in scratch.
+  template <PointCloud C>
+  const float* packed_xyz(const C& points) {
+    if constexpr (std::is_same_v<C, Cloud3f>) {
+      return points.empty() ? nullptr : points.data()->data();
+    } else if constexpr (std::is_same_v<C, Eigen::Matrix3Xf>) {
+      return points.data();
+    } else {
+      const std::size_t n = traits::size(points);
+      xyz_.resize(3 * n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3f p = traits::point(points, i);
+        xyz_[3 * i] = p.x(), xyz_[3 * i + 1] = p.y(), xyz_[3 * i + 2] = p.z();
+      }
+      return xyz_.data();
+    }
+  }
+  // Whether `max_range` may cut a beam to a point in `box`: false when the box's farthest corner
+  // is within range (the norm is monotonic in each coordinate's magnitude, a margin covers
+  // rounding).
+  [[nodiscard]] bool beams_may_be_cut(const PointBox& box, const Eigen::Vector3f& origin) const {
+    if (!(p_.max_range > 0.0f)) return false;
+    const Eigen::Vector3f far = (box.lo - origin).cwiseAbs().cwiseMax((box.hi - origin).cwiseAbs());
+    return !(far.norm() <= 0.9999f * p_.max_range);
+  }
+  // Marks the voxels of the beam origin → end free in the grid (the end's voxel included).
+  MOTH_ALWAYS_INLINE void walk_grid(const Eigen::Vector3f& origin, const Eigen::Vector3f& end) {
+    std::uint8_t* const g = grid_.data();
+    traverse_voxels(origin, end, p_.resolution, [&](const VoxelKey& k) { g[grid_index(k)] |= kGridFree; });
   }
   // Sizes the dense grid over [lo, hi] plus a one-voxel margin (so that every marked voxel's
   // face neighbours lie inside), aligned to blocks; false when it would exceed the limit.
@@ -452,7 +516,9 @@ class HashedOccupancyMap {
     g_ny_ = static_cast<std::int64_t>(g_hi.y) - g_lo_.y;
     g_nz_ = static_cast<std::int64_t>(g_hi.z) - g_lo_.z;
     const double cells = static_cast<double>(g_nx_) * static_cast<double>(g_ny_) * static_cast<double>(g_nz_);
-    if (!(cells <= static_cast<double>(p_.max_scratch_voxels))) return false;
+    const double limit = std::min(static_cast<double>(p_.max_scratch_voxels),
+                                  static_cast<double>(std::numeric_limits<std::int32_t>::max()));  // int32 indices
+    if (!(cells <= limit)) return false;
     const auto size = static_cast<std::size_t>(g_nx_ * g_ny_ * g_nz_);
     if (grid_.size() < size) grid_.assign(size, 0);  // kept all-zero between frames
     g_base_ = g_lo_.x + g_nx_ * (g_lo_.y + g_ny_ * static_cast<std::int64_t>(g_lo_.z));
@@ -576,6 +642,8 @@ class HashedOccupancyMap {
   std::vector<Touched> touched_;
   std::vector<std::size_t> drop_;
   std::vector<std::uint8_t> grid_;  // dense scratch, all zero between frames
+  std::vector<std::int32_t> point_index_;  // per point of a chunk of the frame: grid index, −1 = skipped
+  std::vector<float> xyz_;                 // the frame's points as packed floats, for other cloud types
   VoxelKey g_lo_{};
   std::int64_t g_nx_ = 0, g_ny_ = 0, g_nz_ = 0, g_base_ = 0;
   const Block* known_memo_ = nullptr;
