@@ -129,6 +129,7 @@ class HashedOccupancyMap {
         const VoxelGridShape shape{g_lo_, static_cast<std::int32_t>(g_nx_), static_cast<std::int32_t>(g_ny_),
                                    static_cast<std::int32_t>(g_nz_)};
         constexpr std::size_t kChunk = 2048;
+        beam_ends_.clear();
         point_index_.resize(std::min(n, kChunk));
         std::int32_t* const index = point_index_.data();
         for (std::size_t begin = 0; begin < n; begin += kChunk) {
@@ -138,13 +139,13 @@ class HashedOccupancyMap {
           for (std::size_t i = 0; i < count; ++i) {
             const std::int32_t e = index[i];
             if (e < 0 || (one_per_voxel && (g[e] & kGridOcc) != 0)) continue;
-            walk_grid(origin, Eigen::Vector3f(chunk[3 * i], chunk[3 * i + 1], chunk[3 * i + 2]));
-            g[e] |= kGridOcc;
+            g[e] |= kGridOcc;  // before the walk: only the occupied bit decides which points cast
+            beam_ends_.emplace_back(chunk[3 * i], chunk[3 * i + 1], chunk[3 * i + 2]);
           }
         }
-        for_each_artificial_beam(origin, no_return_directions, [&](const Eigen::Vector3f& end, const VoxelKey&) {
-          walk_grid(origin, end);
-        });
+        for_each_artificial_beam(origin, no_return_directions,
+                                 [&](const Eigen::Vector3f& end, const VoxelKey&) { beam_ends_.push_back(end); });
+        walk_grid_interleaved(origin, beam_ends_);
       } else {
         // Pass 2: walk the beams in the grid, setting bits (occupied wins by bitwise or).
         for_each_beam(points, origin, no_return_directions,
@@ -501,6 +502,40 @@ class HashedOccupancyMap {
     const Eigen::Vector3f far = (box.lo - origin).cwiseAbs().cwiseMax((box.hi - origin).cwiseAbs());
     return !(far.norm() <= 0.9999f * p_.max_range);
   }
+  // Marks the voxels of the beams origin → ends[i] free in the grid (the ends' voxels included),
+  // two walks in lockstep: the grid is or-ed into, so the order of the walks does not matter, and
+  // two independent walks overlap their step latency.
+  void walk_grid_interleaved(const Eigen::Vector3f& origin, std::span<const Eigen::Vector3f> ends) {
+    std::uint8_t* const g = grid_.data();
+    const std::int64_t sy = g_nx_, sz = g_nx_ * g_ny_;
+    const std::int64_t origin_index = grid_index(key_of(origin));
+    if (!ends.empty()) g[origin_index] |= kGridFree;
+    auto finish = [&](VoxelWalk& w) {
+      while (w.remaining() > 0) {
+        w.step();
+        g[w.index()] |= kGridFree;
+      }
+    };
+    std::size_t i = 0;
+    for (; i + 2 <= ends.size(); i += 2) {
+      VoxelWalk a(origin, ends[i], p_.resolution), b(origin, ends[i + 1], p_.resolution);
+      a.track_index(origin_index, 1, sy, sz);
+      b.track_index(origin_index, 1, sy, sz);
+      for (std::int64_t k = std::min(a.remaining(), b.remaining()); k > 0; --k) {
+        a.step();
+        b.step();
+        g[a.index()] |= kGridFree;
+        g[b.index()] |= kGridFree;
+      }
+      finish(a);
+      finish(b);
+    }
+    if (i < ends.size()) {
+      VoxelWalk a(origin, ends[i], p_.resolution);
+      a.track_index(origin_index, 1, sy, sz);
+      finish(a);
+    }
+  }
   // Marks the voxels of the beam origin → end free in the grid (the end's voxel included).
   MOTH_ALWAYS_INLINE void walk_grid(const Eigen::Vector3f& origin, const Eigen::Vector3f& end) {
     std::uint8_t* const g = grid_.data();
@@ -644,6 +679,7 @@ class HashedOccupancyMap {
   std::vector<std::uint8_t> grid_;  // dense scratch, all zero between frames
   std::vector<std::int32_t> point_index_;  // per point of a chunk of the frame: grid index, −1 = skipped
   std::vector<float> xyz_;                 // the frame's points as packed floats, for other cloud types
+  std::vector<Eigen::Vector3f> beam_ends_;  // the frame's beams (batched path), walked after the scan
   VoxelKey g_lo_{};
   std::int64_t g_nx_ = 0, g_ny_ = 0, g_nz_ = 0, g_base_ = 0;
   const Block* known_memo_ = nullptr;
