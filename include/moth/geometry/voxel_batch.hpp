@@ -6,10 +6,13 @@
 /// every point's voxel in a dense box-shaped grid.
 ///
 /// Both give exactly the results of the scalar definitions (`voxel_in_range`, `voxel_of`), which
-/// they use for the last few points; on SSE2 targets four points go at a time (the three
-/// interleaved coordinates are deinterleaved with six shuffles). Elsewhere the scalar loop runs.
-/// Measured on simulated HoloLens 2 frames (180k points): the two passes went from about 7 ns to
-/// about 1 ns a point.
+/// they use for the last few points. On x86 they go eight points at a time with AVX2 when the
+/// processor has it (chosen at run time, so the library needs no -m flags) and four at a time
+/// with SSE2 otherwise: the three interleaved coordinates are deinterleaved with blends and
+/// permutes (AVX2) or six shuffles (SSE2). Elsewhere the scalar loop runs. `VoxelBatchIsa` selects
+/// a path explicitly (the tests run every available one against the scalar definitions).
+/// Measured on simulated HoloLens 2 AHAT frames (180k points), the two passes together: about
+/// 7 ns a point scalar, 1.2 ns with SSE2.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -24,8 +27,51 @@
 #include <emmintrin.h>
 #define MOTH_VOXEL_BATCH_SSE2 1
 #endif
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+#include <immintrin.h>
+#define MOTH_VOXEL_BATCH_AVX2 1
+#define MOTH_TARGET_AVX2 __attribute__((target("avx2")))
+#endif
 
 namespace moth {
+
+/// Instruction sets the batch functions can use.
+enum class VoxelBatchIsa : std::uint8_t {
+  kScalar,  ///< Plain C++, one point at a time.
+  kSse2,    ///< Four points at a time (x86-64 baseline).
+  kAvx2,    ///< Eight points at a time (x86-64 processors since about 2013).
+};
+
+/// Whether this build and processor can run `isa`.
+[[nodiscard]] inline bool voxel_batch_isa_available(VoxelBatchIsa isa) noexcept {
+  switch (isa) {
+    case VoxelBatchIsa::kScalar:
+      return true;
+    case VoxelBatchIsa::kSse2:
+#ifdef MOTH_VOXEL_BATCH_SSE2
+      return true;
+#else
+      return false;
+#endif
+    case VoxelBatchIsa::kAvx2:
+#ifdef MOTH_VOXEL_BATCH_AVX2
+    {
+      static const bool has = __builtin_cpu_supports("avx2") != 0;
+      return has;
+    }
+#else
+      return false;
+#endif
+  }
+  return false;
+}
+
+/// The fastest available `VoxelBatchIsa`.
+[[nodiscard]] inline VoxelBatchIsa best_voxel_batch_isa() noexcept {
+  if (voxel_batch_isa_available(VoxelBatchIsa::kAvx2)) return VoxelBatchIsa::kAvx2;
+  if (voxel_batch_isa_available(VoxelBatchIsa::kSse2)) return VoxelBatchIsa::kSse2;
+  return VoxelBatchIsa::kScalar;
+}
 
 #ifdef MOTH_VOXEL_BATCH_SSE2
 namespace detail {
@@ -68,6 +114,81 @@ inline float hmax4(__m128 v) {
 }  // namespace detail
 #endif
 
+#ifdef MOTH_VOXEL_BATCH_AVX2
+namespace detail {
+// Points i … i+7 of packed x, y, z floats as one vector a coordinate: each coordinate sits in
+// distinct lanes of the three loads, so two blends gather it and one permute orders it.
+MOTH_TARGET_AVX2 inline void load_xyz8(const float* p, __m256& x, __m256& y, __m256& z) {
+  const __m256 a = _mm256_loadu_ps(p);       // x0 y0 z0 x1 y1 z1 x2 y2
+  const __m256 b = _mm256_loadu_ps(p + 8);   // z2 x3 y3 z3 x4 y4 z4 x5
+  const __m256 c = _mm256_loadu_ps(p + 16);  // y5 z5 x6 y6 z6 x7 y7 z7
+  x = _mm256_permutevar8x32_ps(_mm256_blend_ps(_mm256_blend_ps(a, b, 0x92), c, 0x24),
+                               _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5));
+  y = _mm256_permutevar8x32_ps(_mm256_blend_ps(_mm256_blend_ps(a, b, 0x24), c, 0x49),
+                               _mm256_setr_epi32(1, 4, 7, 2, 5, 0, 3, 6));
+  z = _mm256_permutevar8x32_ps(_mm256_blend_ps(_mm256_blend_ps(a, b, 0x49), c, 0x92),
+                               _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
+}
+MOTH_TARGET_AVX2 inline __m256 in_limit8(__m256 x, __m256 y, __m256 z, __m256 sign, __m256 limit) {
+  return _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(_mm256_andnot_ps(sign, x), limit, _CMP_LT_OQ),
+                                     _mm256_cmp_ps(_mm256_andnot_ps(sign, y), limit, _CMP_LT_OQ)),
+                       _mm256_cmp_ps(_mm256_andnot_ps(sign, z), limit, _CMP_LT_OQ));
+}
+// Eight-wide partial box: processes points [0, 8·⌊n/8⌋), returns how many.
+MOTH_TARGET_AVX2 inline std::size_t box_avx2(const float* xyz, std::size_t n, float limit, const float o[3], float lo[3],
+                                             float hi[3]) {
+  const __m256 sign = _mm256_set1_ps(-0.0f), lim = _mm256_set1_ps(limit);
+  const __m256 ox = _mm256_set1_ps(o[0]), oy = _mm256_set1_ps(o[1]), oz = _mm256_set1_ps(o[2]);
+  __m256 mnx = ox, mny = oy, mnz = oz, mxx = ox, mxy = oy, mxz = oz;
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    __m256 x, y, z;
+    load_xyz8(xyz + 3 * i, x, y, z);
+    const __m256 ok = in_limit8(x, y, z, sign, lim);
+    x = _mm256_blendv_ps(ox, x, ok), y = _mm256_blendv_ps(oy, y, ok), z = _mm256_blendv_ps(oz, z, ok);
+    mnx = _mm256_min_ps(mnx, x), mny = _mm256_min_ps(mny, y), mnz = _mm256_min_ps(mnz, z);
+    mxx = _mm256_max_ps(mxx, x), mxy = _mm256_max_ps(mxy, y), mxz = _mm256_max_ps(mxz, z);
+  }
+  alignas(32) float f[6][8];
+  _mm256_store_ps(f[0], mnx), _mm256_store_ps(f[1], mny), _mm256_store_ps(f[2], mnz);
+  _mm256_store_ps(f[3], mxx), _mm256_store_ps(f[4], mxy), _mm256_store_ps(f[5], mxz);
+  for (int a = 0; a < 3; ++a) {
+    for (int l = 0; l < 8; ++l) {
+      lo[a] = std::min(lo[a], f[a][l]);
+      hi[a] = std::max(hi[a], f[3 + a][l]);
+    }
+  }
+  return i;
+}
+// Eight-wide grid indices of points [0, 8·⌊n/8⌋); returns how many, adds the accepted to `accepted`.
+MOTH_TARGET_AVX2 inline std::size_t indices_avx2(const float* xyz, std::size_t n, float inv, float limit,
+                                                 const VoxelKey& lo, std::int32_t sy, std::int32_t sz,
+                                                 std::int32_t* out, std::size_t& accepted) {
+  const __m256 sign = _mm256_set1_ps(-0.0f), lim = _mm256_set1_ps(limit), vinv = _mm256_set1_ps(inv);
+  const __m256i lo_x = _mm256_set1_epi32(lo.x), lo_y = _mm256_set1_epi32(lo.y), lo_z = _mm256_set1_epi32(lo.z);
+  const __m256i vsy = _mm256_set1_epi32(sy), vsz = _mm256_set1_epi32(sz), minus1 = _mm256_set1_epi32(-1);
+  __m256i count = _mm256_setzero_si256();
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    __m256 x, y, z;
+    load_xyz8(xyz + 3 * i, x, y, z);
+    const __m256i ok = _mm256_castps_si256(in_limit8(x, y, z, sign, lim));
+    // floor then truncate: floor_to_int for every accepted lane (the others are masked out).
+    const __m256i dx = _mm256_sub_epi32(_mm256_cvttps_epi32(_mm256_floor_ps(_mm256_mul_ps(x, vinv))), lo_x);
+    const __m256i dy = _mm256_sub_epi32(_mm256_cvttps_epi32(_mm256_floor_ps(_mm256_mul_ps(y, vinv))), lo_y);
+    const __m256i dz = _mm256_sub_epi32(_mm256_cvttps_epi32(_mm256_floor_ps(_mm256_mul_ps(z, vinv))), lo_z);
+    const __m256i e = _mm256_add_epi32(_mm256_add_epi32(dx, _mm256_mullo_epi32(vsy, dy)), _mm256_mullo_epi32(vsz, dz));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i), _mm256_blendv_epi8(minus1, e, ok));
+    count = _mm256_sub_epi32(count, ok);  // −1 per accepted lane
+  }
+  alignas(32) std::int32_t lanes[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), count);
+  for (const std::int32_t c : lanes) accepted += static_cast<std::size_t>(c);
+  return i;
+}
+}  // namespace detail
+#endif
+
 /// Axis-aligned box, m.
 struct PointBox {
   Eigen::Vector3f lo, hi;
@@ -85,19 +206,28 @@ struct VoxelGridShape {
   }
 };
 
-/// Largest grid for which `voxel_grid_indices` goes four points at a time (its SSE2 path computes
-/// indices in float, exact below 2^24); larger grids take the scalar loop.
+/// Largest grid for which `voxel_grid_indices` goes four points at a time with SSE2 (which has no
+/// 32-bit multiply, so it computes indices in float, exact below 2^24); larger grids take the
+/// scalar loop there.
 inline constexpr std::int64_t kMaxBatchGridCells = std::int64_t{1} << 24;
 
 /// The box of `origin` and of the points among `xyz[0 .. 3n)` that `voxel_in_range(p, resolution)`
 /// accepts (the others, NaN and ±inf among them, are left out).
+/// `isa` must be available (`voxel_batch_isa_available`).
 [[nodiscard]] inline PointBox accepted_points_box(const float* xyz, std::size_t n, const Eigen::Vector3f& origin,
-                                                   float resolution) {
+                                                   float resolution, VoxelBatchIsa isa = best_voxel_batch_isa()) {
   const float limit = static_cast<float>(kMaxVoxelCoordinate) * resolution;  // as voxel_in_range
   float lx = origin.x(), ly = origin.y(), lz = origin.z(), hx = lx, hy = ly, hz = lz;
   std::size_t i = 0;
+#ifdef MOTH_VOXEL_BATCH_AVX2
+  if (isa == VoxelBatchIsa::kAvx2) {
+    float o[3] = {lx, ly, lz}, lo[3] = {lx, ly, lz}, hi[3] = {lx, ly, lz};
+    i = detail::box_avx2(xyz, n, limit, o, lo, hi);
+    lx = lo[0], ly = lo[1], lz = lo[2], hx = hi[0], hy = hi[1], hz = hi[2];
+  }
+#endif
 #ifdef MOTH_VOXEL_BATCH_SSE2
-  if (n >= 4) {
+  if (isa == VoxelBatchIsa::kSse2 && n >= 4) {
     const __m128 sign = _mm_set1_ps(-0.0f), lim = _mm_set1_ps(limit);
     const __m128 ox = _mm_set1_ps(origin.x()), oy = _mm_set1_ps(origin.y()), oz = _mm_set1_ps(origin.z());
     __m128 mnx = ox, mny = oy, mnz = oz, mxx = ox, mxy = oy, mxz = oz;
@@ -125,14 +255,18 @@ inline constexpr std::int64_t kMaxBatchGridCells = std::int64_t{1} << 24;
 /// `out[i]` = index in `grid` of `voxel_of(point i, resolution)`, or −1 when `voxel_in_range`
 /// rejects point i; returns the number of rejected points. Every accepted point must lie in the
 /// grid (build it from `accepted_points_box`), and `grid.cells()` must fit an `int32_t`.
+/// `isa` must be available (`voxel_batch_isa_available`).
 inline std::size_t voxel_grid_indices(const float* xyz, std::size_t n, float resolution, const VoxelGridShape& grid,
-                                      std::int32_t* out) {
+                                      std::int32_t* out, VoxelBatchIsa isa = best_voxel_batch_isa()) {
   const float inv = 1.0f / resolution;  // as voxel_of
   const float limit = static_cast<float>(kMaxVoxelCoordinate) * resolution;
   const std::int32_t sy = grid.nx, sz = grid.nx * grid.ny;
   std::size_t accepted = 0, i = 0;
+#ifdef MOTH_VOXEL_BATCH_AVX2
+  if (isa == VoxelBatchIsa::kAvx2) i = detail::indices_avx2(xyz, n, inv, limit, grid.lo, sy, sz, out, accepted);
+#endif
 #ifdef MOTH_VOXEL_BATCH_SSE2
-  if (n >= 4 && grid.cells() <= kMaxBatchGridCells) {
+  if (isa == VoxelBatchIsa::kSse2 && n >= 4 && grid.cells() <= kMaxBatchGridCells) {
     const __m128 sign = _mm_set1_ps(-0.0f), lim = _mm_set1_ps(limit), vinv = _mm_set1_ps(inv);
     const __m128i lo_x = _mm_set1_epi32(grid.lo.x), lo_y = _mm_set1_epi32(grid.lo.y), lo_z = _mm_set1_epi32(grid.lo.z);
     const __m128 fsy = _mm_set1_ps(static_cast<float>(sy)), fsz = _mm_set1_ps(static_cast<float>(sz));

@@ -59,10 +59,10 @@ class VoxelWalk {
       } else {
         // Segment parameter t ∈ [0, 1] at the first boundary crossing along this axis, and
         // between crossings.
-        const double d = e[a] - s[a];
+        const double inv_d = 1.0 / (e[a] - s[a]);  // one division an axis: short beams are mostly set-up
         const double boundary = static_cast<double>(step_[a] > 0 ? first_c[a] + 1 : first_c[a]);
-        t_max[a] = (boundary - s[a]) / d;
-        t_delta[a] = static_cast<double>(step_[a]) / d;
+        t_max[a] = (boundary - s[a]) * inv_d;
+        t_delta[a] = static_cast<double>(step_[a]) * inv_d;
       }
     }
     tx_ = step_[0] == 0 ? kInf : fixed(t_max[0]);
