@@ -4,7 +4,7 @@
 /// found through an open-addressing hash of block coordinates (the layout of voxblox/wavemap
 /// style maps: one hash probe per block, array indexing within it), with log-odds per voxel and a
 /// per-voxel frame stamp that makes "each voxel updated once a frame" a comparison instead of a
-/// set insertion. Beams are walked exactly (`traverse_voxels`, Amanatides–Woo).
+/// set insertion. Beams are walked exactly (`VoxelWalk` / `traverse_voxels`, Amanatides–Woo).
 ///
 /// Memory stays bounded on long walks through `eviction_radius`: blocks farther than that from
 /// the latest sensor origin are dropped (their voxels become unknown again).
@@ -56,7 +56,14 @@ struct HashedOccupancyMapParams : OccupancyMapParams {
   /// reused between frames) when the box has at most this many voxels, and the result moved into
   /// the blocks once per voxel afterwards; larger frames walk the blocks directly. The result is
   /// the same either way (tested); the grid is faster (a long-throw frame with a beam per point:
-  /// 15 → 10 ms). 0: always walk the blocks.
+  /// 15 → 10 ms, before the batched passes below). 0: always walk the blocks.
+  ///
+  /// In the grid, when no beam can be cut by `max_range` (no limit, or the frame's box lies
+  /// within it), a frame is three flat passes: the box (`accepted_points_box`), every point's grid
+  /// index (`voxel_grid_indices`, both eight or four points at a time), and one test a point of
+  /// the endpoint's occupied bit, which collects the beams; the beams are then walked two at a
+  /// time (`VoxelWalk`). Simulated HoloLens 2 frames, one beam per endpoint voxel: long throw
+  /// 2.05 → 0.67 ms, AHAT 2.92 → 0.58 ms a frame (OctoMap's fastest mode: 4.1 and 3.3 ms).
   std::size_t max_scratch_voxels = std::size_t{1} << 23;
 
   void validate() const {
