@@ -11,8 +11,9 @@
 /// the voxels sharing it is visited, so that consecutive voxels always share a face (the walk is
 /// 6-connected) and the walk always ends in the voxel of `end`. The crossing parameters are set
 /// up in double precision and then stepped in 2^-54 fixed point, so sums along a beam are exact
-/// and a step is integer compares and selects (about 3 ns → under 2 ns a voxel, measured in the
-/// hashed map's grid walk on long-throw frames).
+/// and a step is integer compares and selects. In the hashed map's grid walk (two walks in
+/// lockstep) a step takes about 2.7 ns on long-throw frames; GCC still emits some of the selects
+/// as branches, and a mask-only step measured slower (register pressure with two walks).
 
 #include <Eigen/Core>
 #include <cmath>
