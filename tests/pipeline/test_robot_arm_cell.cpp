@@ -1,0 +1,88 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <string>
+
+#include "moth/pipeline/voxel_motion_pipeline.hpp"
+#include "moth/pipeline/voxel_study.hpp"
+#include "moth/sensor/pinhole_camera.hpp"
+#include "moth/sim/depth_camera.hpp"
+#include "moth/sim/ground_truth.hpp"
+#include "moth/sim/scenarios.hpp"
+
+namespace moth {
+namespace {
+
+// The second simulated scene: a robot arm (id 1) working in a cluttered cell, with no
+// empty-room mapping phase (the arm is there from the first frame). The arm's swept volume turns
+// free → occupied as it moves, so the voxel differencer must find it; the size/ratio classifier
+// must call it a robot arm; the boxes, tables and shelf around it must give no track.
+struct ArmRun {
+  int frames = 0;
+  int frames_with_dynamic_voxels = 0;
+  int confirmed_frames = 0;
+  double farthest_track_m = 0.0;  // largest distance of a confirmed track from the arm, ground plane
+  std::map<TrackId, std::map<ClassId, int>> labels;  // per confirmed track: label → frames
+};
+
+ArmRun run_cell(const std::string& rig_name) {
+  const sim::Scenario sc = sim::robot_arm_cell();
+  const sim::DepthCameraParams& cp = sc.camera;
+  const sim::DepthCamera camera(cp);
+  VoxelMotionParams params = VoxelStudyOptions::default_pipeline();
+  params.tracked_labels.clear();  // track whatever the classifier calls it: the label is checked
+  VoxelMotionPipeline<PinholeCamera> pipeline(
+      PinholeCamera(PinholeIntrinsics{cp.width, cp.height, cp.fx, cp.fy, cp.cx, cp.cy}), HashedOccupancyMap{},
+      params);
+  const sim::AnyRig& rig = sc.rig(rig_name);
+  sim::Rng rng(5);
+  ArmRun r;
+  const double span = (sc.end - sc.begin).seconds();
+  for (int f = 0; f * 0.2 < span; ++f) {  // 5 Hz, the long-throw rate
+    const Timestamp t = sc.begin + Duration::from_seconds(0.2 * f);
+    const Rigid3d pose = rig.pose(t);
+    const sim::DepthFrame frame = camera.render(sc.world.snapshot(t), pose, rng);
+    const VoxelMotionFrame& out = pipeline.step(frame.depth.view(), pose, t);
+    const std::vector<sim::ActorTruth> truth = sim::ground_truth(sc.world, t);
+    EXPECT_EQ(truth.size(), 1u);
+    ++r.frames;
+    r.frames_with_dynamic_voxels += out.dynamic_voxels.empty() ? 0 : 1;
+    r.confirmed_frames += out.tracks.empty() ? 0 : 1;
+    for (const auto& trk : out.tracks) {
+      r.farthest_track_m =
+          std::max(r.farthest_track_m, (trk.state.head<2>() - truth.front().centre.head<2>()).norm());
+      ++r.labels[trk.id][trk.label];
+    }
+  }
+  return r;
+}
+
+void expect_arm_tracked(const ArmRun& r, int min_confirmed_frames) {
+  EXPECT_GE(r.confirmed_frames, min_confirmed_frames);
+  EXPECT_FALSE(r.labels.empty()) << "the arm is never tracked";
+  EXPECT_LT(r.farthest_track_m, 0.8) << "a confirmed track away from the arm (clutter)";
+  for (const auto& [id, counts] : r.labels) {
+    const auto best = std::max_element(counts.begin(), counts.end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+    EXPECT_EQ(best->first, classes::kRobotArm) << "track " << id << " is mostly labelled " << best->first;
+  }
+}
+
+// From a tripod: 151 frames; measured 121 with dynamic voxels, confirmed tracks in 57 frames
+// (3 tracks, all robot arm by majority, at most 0.55 m from the arm's centre).
+TEST(RobotArmCell, TheArmIsFoundAndCalledARobotArmFromATripod) {
+  const ArmRun r = run_cell("static");
+  EXPECT_GE(r.frames_with_dynamic_voxels, r.frames / 2);
+  expect_arm_tracked(r, 30);
+}
+
+// Worn, walking around the cell with map updates on: the arm is seen from changing sides and
+// partly occluded; measured one track of 21 frames (robot arm), nothing on the clutter.
+TEST(RobotArmCell, WalkingAroundTheCellGivesNoTrackOnTheClutter) {
+  const ArmRun r = run_cell("hmd");
+  expect_arm_tracked(r, 10);
+}
+
+}  // namespace
+}  // namespace moth
