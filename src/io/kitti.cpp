@@ -67,7 +67,6 @@ void for_each_line(std::string_view text, F&& f) {
   }
 }
 
-
 /// Splits on ','; stores the first N trimmed fields and returns the total count.
 template <std::size_t N>
 [[nodiscard]] std::size_t split_commas(std::string_view line,

@@ -33,7 +33,6 @@
 #include "moth/geometry/voxel_traversal.hpp"
 #include "moth/map/occupancy_map.hpp"
 
-
 namespace moth {
 
 /// How many beams a frame casts.
