@@ -1,5 +1,6 @@
-// DepthClusterer (union–find) against a brute-force breadth-first flood fill on random depth
-// images: piecewise planes, noise and holes of every invalid kind.
+// DepthClusterer (run-based union–find) against a brute-force breadth-first flood fill on random
+// depth images: piecewise planes, noise and holes of every invalid kind; its run list and its
+// row-source form against the label image.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +17,8 @@ namespace {
 
 using moth::DepthClusterer;
 using moth::DepthClusterParams;
+using moth::DepthRun;
+using moth::InvalidDepths;
 using moth::Image;
 
 bool valid(float d) { return d > 0.0f && std::isfinite(d); }
@@ -90,17 +93,22 @@ Image<float> random_depth(std::mt19937& rng, int w, int h) {
   return d;
 }
 
+DepthClusterParams random_params(std::mt19937& rng) {
+  DepthClusterParams p;
+  p.max_jump = 0.01f + 0.05f * float(rng() % 100) / 100.0f;
+  p.relative_jump = 0.02f * float(rng() % 3);
+  p.min_cluster_pixels = 1 + static_cast<int>(rng() % 40);
+  p.eight_connected = rng() % 2 == 0;
+  return p;
+}
+
 TEST(DepthClusterer, MatchesBruteForceFloodFill) {
   std::mt19937 rng(11);
   DepthClusterer clusterer;  // reused across sizes and parameters
   for (int trial = 0; trial < 300; ++trial) {
     const int w = 1 + static_cast<int>(rng() % 60), h = 1 + static_cast<int>(rng() % 50);
     const Image<float> depth = random_depth(rng, w, h);
-    DepthClusterParams p;
-    p.max_jump = 0.01f + 0.05f * float(rng() % 100) / 100.0f;
-    p.relative_jump = 0.02f * float(rng() % 3);
-    p.min_cluster_pixels = 1 + static_cast<int>(rng() % 40);
-    p.eight_connected = rng() % 2 == 0;
+    const DepthClusterParams p = random_params(rng);
     int expected_clusters = 0;
     const Image<std::int32_t> expected = flood_fill(depth, p, expected_clusters);
     const Image<std::int32_t>& got = clusterer.label(depth.view(), p);
@@ -125,6 +133,94 @@ TEST(DepthClusterer, MatchesBruteForceFloodFill) {
       EXPECT_GE(sizes[k], p.min_cluster_pixels);
     }
   }
+}
+
+// Runs: raster order, exactly the valid pixels, maximal horizontal joins, the labels of `labels`.
+void expect_runs_describe(const DepthClusterer& c, const Image<float>& depth, const Image<std::int32_t>& labels,
+                          const DepthClusterParams& p, int trial) {
+  const int w = depth.width(), h = depth.height();
+  Image<int> covered(w, h, 0);
+  long long previous_end = -1;  // raster index one past the previous run
+  for (const DepthRun& r : c.runs()) {
+    ASSERT_TRUE(r.row >= 0 && r.row < h && r.begin >= 0 && r.begin < r.end && r.end <= w) << "trial " << trial;
+    const long long begin = static_cast<long long>(r.row) * w + r.begin;
+    ASSERT_GE(begin, previous_end) << "trial " << trial;
+    previous_end = static_cast<long long>(r.row) * w + r.end;
+    for (int u = r.begin; u < r.end; ++u) {
+      ASSERT_TRUE(valid(depth(u, r.row))) << "trial " << trial;
+      EXPECT_EQ(labels(u, r.row), r.label) << "trial " << trial;
+      covered(u, r.row) = 1;
+      if (u > r.begin) {
+        EXPECT_TRUE(joins(depth(u - 1, r.row), depth(u, r.row), p)) << "trial " << trial;
+      }
+    }
+    if (r.begin > 0 && valid(depth(r.begin - 1, r.row))) {
+      EXPECT_FALSE(joins(depth(r.begin - 1, r.row), depth(r.begin, r.row), p)) << "trial " << trial;
+    }
+    if (r.end < w && valid(depth(r.end, r.row))) {
+      EXPECT_FALSE(joins(depth(r.end - 1, r.row), depth(r.end, r.row), p)) << "trial " << trial;
+    }
+  }
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) ASSERT_EQ(covered(u, v), valid(depth(u, v)) ? 1 : 0) << "trial " << trial;
+}
+
+TEST(DepthClusterer, RunsAndRowSourceFormsAgreeWithTheLabelImage) {
+  std::mt19937 rng(23);
+  DepthClusterer a, b;  // reused across sizes (widths shrink and grow), as a stage would
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  for (int trial = 0; trial < 200; ++trial) {
+    // Wider images than the flood-fill test: rows span many 8-pixel groups.
+    const int w = 1 + static_cast<int>(rng() % 300), h = 1 + static_cast<int>(rng() % 40);
+    const Image<float> depth = random_depth(rng, w, h);
+    const DepthClusterParams p = random_params(rng);
+    const Image<std::int32_t> expected = a.label(depth.view(), p);
+    expect_runs_describe(a, depth, expected, p, trial);
+    // Row-source form, any invalid values: the same labels, written lazily by labels().
+    b.label_runs(w, h, p, [&](int v, float* dst) {
+      for (int u = 0; u < w; ++u) dst[u] = depth(u, v);
+    });
+    ASSERT_EQ(b.cluster_count(), a.cluster_count()) << "trial " << trial;
+    EXPECT_EQ(b.valid_pixels(), a.valid_pixels());
+    EXPECT_EQ(b.kept_pixels(), a.kept_pixels());
+    ASSERT_EQ(b.runs().size(), a.runs().size());
+    const Image<std::int32_t>& lazy = b.labels();
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) ASSERT_EQ(lazy(u, v), expected(u, v)) << "trial " << trial;
+    // Row-source form with the NaN promise: the same again.
+    b.label_runs(w, h, p, [&](int v, float* dst) {
+      for (int u = 0; u < w; ++u) dst[u] = valid(depth(u, v)) ? depth(u, v) : kNaN;
+    }, InvalidDepths::kNaN);
+    ASSERT_EQ(b.cluster_count(), a.cluster_count()) << "trial " << trial;
+    EXPECT_EQ(b.kept_pixels(), a.kept_pixels());
+    for (std::size_t k = 0; k < a.cluster_sizes().size(); ++k) EXPECT_EQ(b.cluster_sizes()[k], a.cluster_sizes()[k]);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) ASSERT_EQ(b.labels()(u, v), expected(u, v)) << "trial " << trial;
+  }
+}
+
+TEST(DepthClusterer, DiagonalOnlyAndSnakeShapes) {
+  // A diagonal line joins only when 8-connected; a comb joins through the row below only.
+  Image<float> d(12, 12, 0.0f);
+  for (int k = 0; k < 12; ++k) d(k, k) = 1.0f;
+  DepthClusterParams p;
+  p.min_cluster_pixels = 1;
+  DepthClusterer c;
+  c.label(d.view(), p);
+  EXPECT_EQ(c.cluster_count(), 12);
+  p.eight_connected = true;
+  c.label(d.view(), p);
+  EXPECT_EQ(c.cluster_count(), 1);
+  EXPECT_EQ(c.cluster_sizes()[0], 12);
+  Image<float> comb(9, 4, 0.0f);
+  for (int u = 0; u < 9; u += 2)
+    for (int v = 0; v < 3; ++v) comb(u, v) = 2.0f;  // teeth, first pixel of each in row 0
+  for (int u = 0; u < 9; ++u) comb(u, 3) = 2.0f;    // joined by the spine in the last row
+  p.eight_connected = false;
+  const auto& labels = c.label(comb.view(), p);
+  EXPECT_EQ(c.cluster_count(), 1);
+  EXPECT_EQ(labels(8, 0), 1);
+  EXPECT_EQ(c.kept_pixels(), 5u * 3u + 9u);
 }
 
 TEST(DepthClusterer, DropsSmallClustersAndSkipsInvalidPixels) {
@@ -180,6 +276,11 @@ TEST(DepthClusterer, EmptyImageAndBadParams) {
   p = {};
   p.relative_jump = std::numeric_limits<float>::quiet_NaN();
   EXPECT_THROW(p.validate(), moth::InvalidArgument);
+  EXPECT_THROW(c.label_runs(-1, 3, {}, [](int, float*) {}), moth::InvalidArgument);
+  c.label_runs(7, 0, {}, [](int, float*) {});
+  EXPECT_EQ(c.labels().width(), 7);
+  EXPECT_EQ(c.labels().height(), 0);
+  EXPECT_TRUE(c.runs().empty());
 }
 
 }  // namespace

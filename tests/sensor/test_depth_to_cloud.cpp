@@ -1,14 +1,18 @@
 // DepthToCloud against the simulator: noiseless HoloLens 2 long-throw (radial range) and
-// Kinect-like (z-depth) frames of a furnished room.
+// Kinect-like (z-depth) frames of a furnished room; and against a per-pixel reference on random
+// images (every invalid kind, random parameters, both pixel types and encodings).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <random>
 #include <set>
 #include <string>
+#include <algorithm>
 #include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include "moth/sensor.hpp"
@@ -412,6 +416,232 @@ TEST(VoxelDownsample, MatchesBruteForceAndIsDeterministic) {
   EXPECT_THROW(ds.downsample(in, 0.0f, out), moth::InvalidArgument);
   in.push_back(Vector3f(std::numeric_limits<float>::quiet_NaN(), 0, 0));
   EXPECT_THROW(ds.downsample(in, 0.25f, out), moth::InvalidArgument);
+}
+
+// ---- Per-pixel reference of the documented semantics (file comment of depth_to_cloud.hpp) ----
+
+template <class Camera>
+Vector3f direction_of(const Camera& cam, int u, int v, DepthEncoding e) {
+  const Vector3f ray = cam.ray(u, v);
+  if (!ray.allFinite() || !(ray.squaredNorm() > 0.5f)) return Vector3f::Zero();
+  if (e == DepthEncoding::kRadial) return ray.normalized();
+  return ray.z() > 1e-6f ? Vector3f(ray / ray.z()) : Vector3f::Zero();
+}
+
+// The world point with the same float operations as the stage, so that voxel keys agree exactly.
+Vector3f to_world(const Eigen::Matrix3f& R, const Vector3f& t, const Vector3f& dir, float d) {
+  const float x = dir.x() * d, y = dir.y() * d, z = dir.z() * d;
+  return {R(0, 0) * x + R(0, 1) * y + R(0, 2) * z + t.x(), R(1, 0) * x + R(1, 1) * y + R(1, 2) * z + t.y(),
+          R(2, 0) * x + R(2, 1) * y + R(2, 2) * z + t.z()};
+}
+
+template <class T, class Camera>
+DepthCloud reference_convert(const Camera& cam, const DepthToCloudParams& p, const Image<T>& img, const Rigid3d& pose) {
+  const int w = img.width(), h = img.height();
+  const float scale = static_cast<float>(std::is_same_v<T, float> ? p.float_scale : p.depth_scale);
+  const Eigen::Matrix3f R = pose.linear().cast<float>();
+  const Vector3f t = pose.translation().cast<float>();
+  auto valid = [](float d) { return d > 0.0f && std::isfinite(d); };
+  DepthCloud out;
+  out.origin = t;
+  out.pixels = w * h;
+  Image<float> metres(w, h, 0.0f);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const float d = static_cast<float>(img(u, v)) * scale;
+      if (!valid(d)) {
+        ++out.invalid;
+      } else if (d < p.min_depth || d > p.max_depth) {
+        ++out.out_of_range;
+      } else if (direction_of(cam, u, v, p.encoding).squaredNorm() == 0.0f) {
+        ++out.no_ray;
+      } else {
+        metres(u, v) = d;
+      }
+    }
+  }
+  moth::DepthClusterer clusterer;
+  const Image<std::int32_t>* labels = p.cluster ? &clusterer.label(metres.view(), p.clustering) : nullptr;
+  if (labels != nullptr) out.clustered_out = static_cast<int>(clusterer.dropped_pixels());
+  moth::Cloud3f points;
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const bool keep = labels != nullptr ? (*labels)(u, v) > 0 : metres(u, v) > 0.0f;
+      if (keep) points.push_back(to_world(R, t, direction_of(cam, u, v, p.encoding), metres(u, v)));
+    }
+  }
+  out.kept = static_cast<int>(points.size());
+  if (p.downsample_voxel > 0.0f) {
+    const float inv = 1.0f / p.downsample_voxel;
+    std::map<std::tuple<int, int, int>, std::size_t> index;
+    std::vector<Eigen::Vector3d> sums;
+    std::vector<int> counts;
+    for (const Vector3f& q : points) {
+      const auto key = std::make_tuple(int(std::floor(q.x() * inv)), int(std::floor(q.y() * inv)), int(std::floor(q.z() * inv)));
+      const auto [it, added] = index.try_emplace(key, sums.size());
+      if (added) sums.emplace_back(Eigen::Vector3d::Zero()), counts.push_back(0);
+      sums[it->second] += q.cast<double>();
+      ++counts[it->second];
+    }
+    for (std::size_t k = 0; k < sums.size(); ++k) out.points.push_back((sums[k] / counts[k]).cast<float>());
+  } else {
+    out.points = points;
+  }
+  if (p.no_return_stride > 0) {
+    for (int v = 0; v < h; v += p.no_return_stride) {
+      for (int u = 0; u < w; u += p.no_return_stride) {
+        const Vector3f dir = direction_of(cam, u, v, p.encoding);
+        if (!valid(static_cast<float>(img(u, v)) * scale) && dir.squaredNorm() > 0.0f)
+          out.no_return_directions.push_back(R * dir.normalized());
+      }
+    }
+  }
+  return out;
+}
+
+// Planes with noise, then holes of every invalid kind and values beyond the range limits.
+template <class T>
+Image<T> random_image(std::mt19937& rng, int w, int h, float units_per_metre) {
+  std::uniform_real_distribution<float> U01(0.0f, 1.0f);
+  Image<float> m(w, h, 1.0f + 3.0f * U01(rng));
+  const int patches = static_cast<int>(rng() % 6);
+  for (int k = 0; k < patches; ++k) {
+    const int u0 = static_cast<int>(rng() % unsigned(w)), v0 = static_cast<int>(rng() % unsigned(h));
+    const int u1 = std::min(w, u0 + 1 + static_cast<int>(rng() % unsigned(w)));
+    const int v1 = std::min(h, v0 + 1 + static_cast<int>(rng() % unsigned(h)));
+    const float base = 0.3f + 5.0f * U01(rng), gu = 0.05f * (U01(rng) - 0.5f);
+    for (int v = v0; v < v1; ++v)
+      for (int u = u0; u < u1; ++u) m(u, v) = base + gu * float(u - u0);
+  }
+  const float noise = 0.02f * U01(rng), holes = 0.3f * U01(rng);
+  std::normal_distribution<float> N(0.0f, 1.0f);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  const float bad[7] = {0.0f, std::numeric_limits<float>::quiet_NaN(), kInf, -kInf, -1.0f, 0.05f, 8.0f};
+  Image<T> img(w, h);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      float d = m(u, v) + noise * N(rng);
+      if (U01(rng) < holes) d = bad[rng() % 7];
+      if constexpr (std::is_same_v<T, float>) {
+        img(u, v) = d * units_per_metre;
+      } else {
+        const float q = d * units_per_metre;
+        img(u, v) = std::isfinite(q) && q > 0.0f && q < 65535.0f ? static_cast<T>(std::lround(q)) : T{0};
+      }
+    }
+  }
+  return img;
+}
+
+void expect_matches_reference(const DepthCloud& got, const DepthCloud& want, const std::string& what) {
+  EXPECT_EQ(got.pixels, want.pixels) << what;
+  EXPECT_EQ(got.invalid, want.invalid) << what;
+  EXPECT_EQ(got.out_of_range, want.out_of_range) << what;
+  EXPECT_EQ(got.no_ray, want.no_ray) << what;
+  EXPECT_EQ(got.clustered_out, want.clustered_out) << what;
+  EXPECT_EQ(got.kept, want.kept) << what;
+  expect_counts_add_up(got);
+  EXPECT_TRUE(got.origin.isApprox(want.origin)) << what;
+  ASSERT_EQ(got.points.size(), want.points.size()) << what;
+  for (std::size_t k = 0; k < got.points.size(); ++k)  // summation order may differ: 1e-5 m
+    ASSERT_LE((got.points[k] - want.points[k]).norm(), 1e-5f) << what << " point " << k;
+  ASSERT_EQ(got.no_return_directions.size(), want.no_return_directions.size()) << what;
+  for (std::size_t k = 0; k < got.no_return_directions.size(); ++k)
+    ASSERT_LE((got.no_return_directions[k] - want.no_return_directions[k]).norm(), 1e-6f) << what;
+}
+
+template <class T>
+void run_random_trials(std::uint32_t seed, int trials) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> U01(0.0f, 1.0f);
+  for (int trial = 0; trial < trials; ++trial) {
+    const int w = 2 + static_cast<int>(rng() % 90), h = 2 + static_cast<int>(rng() % 40);
+    PinholeIntrinsics k;
+    k.width = w, k.height = h;
+    k.fx = k.fy = 20.0 + 60.0 * double(U01(rng));
+    k.cx = 0.5 * w + 3.0 * double(U01(rng) - 0.5f), k.cy = 0.5 * h + 3.0 * double(U01(rng) - 0.5f);
+    const PinholeCamera pin(k);
+    DepthToCloudParams p;
+    p.encoding = rng() % 2 == 0 ? DepthEncoding::kRadial : DepthEncoding::kZ;
+    const bool millimetres = std::is_same_v<T, std::uint16_t> || rng() % 4 == 0;
+    p.depth_scale = 0.001;
+    p.float_scale = millimetres ? 0.001 : 1.0;
+    p.min_depth = 0.1f + 0.4f * U01(rng);
+    p.max_depth = p.min_depth + 1.0f + 6.0f * U01(rng);
+    p.cluster = rng() % 4 != 0;
+    p.clustering.max_jump = 0.01f + 0.1f * U01(rng);
+    p.clustering.relative_jump = 0.03f * U01(rng);
+    p.clustering.min_cluster_pixels = 1 + static_cast<int>(rng() % 30);
+    p.clustering.eight_connected = rng() % 2 == 0;
+    p.downsample_voxel = rng() % 3 == 0 ? 0.0f : 0.02f + 0.5f * U01(rng);
+    p.no_return_stride = static_cast<int>(rng() % 4);
+    const Image<T> img = random_image<T>(rng, w, h, millimetres ? 1000.0f : 1.0f);
+    const Rigid3d pose = Rigid3d(Eigen::Translation3d(Vector3d(20.0 * double(U01(rng)) - 10.0, 3.0 * double(U01(rng)), 1.5)) *
+                                 Eigen::AngleAxisd(6.0 * double(U01(rng)), Vector3d(U01(rng), U01(rng), 0.5).normalized()));
+    const std::string what = "trial " + std::to_string(trial) + " (" + std::to_string(w) + "x" + std::to_string(h) + ")";
+    DepthToCloud stage(pin, p);
+    DepthCloud out;
+    stage.convert(img.view(), pose, out);
+    expect_matches_reference(out, reference_convert(pin, p, img, pose), what);
+    stage.convert(img.view(), pose, out);  // a reused output and stage give the same again
+    expect_matches_reference(out, reference_convert(pin, p, img, pose), what + " again");
+    // A ray table with holes: pixels without a ray.
+    std::vector<Eigen::Vector2f> table;
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const Vector3f r = pin.ray(u, v);
+        table.push_back(rng() % 8 == 0 ? Eigen::Vector2f::Constant(std::numeric_limits<float>::quiet_NaN())
+                                       : Eigen::Vector2f(r.x() / r.z(), r.y() / r.z()));
+      }
+    }
+    const moth::RayMapCamera map(w, h, table);
+    DepthToCloud mapped(map, p);
+    expect_matches_reference(mapped(img.view(), pose), reference_convert(map, p, img, pose), what + " ray map");
+  }
+}
+
+TEST(DepthToCloud, MatchesAPerPixelReferenceOnRandomFloatImages) { run_random_trials<float>(5, 150); }
+
+TEST(DepthToCloud, MatchesAPerPixelReferenceOnRandomUint16Images) { run_random_trials<std::uint16_t>(6, 150); }
+
+TEST(VoxelDownsample, AddPointsMatchesAddAndChecksTheGrid) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> U(-3.0f, 3.0f);
+  moth::VoxelDownsampler a, b;
+  for (int trial = 0; trial < 50; ++trial) {
+    const std::size_t n = rng() % 500;
+    std::vector<float> x(n), y(n), z(n);
+    float cx = U(rng), cy = U(rng), cz = U(rng);
+    for (std::size_t k = 0; k < n; ++k) {  // a random walk: stretches of one voxel, as from a depth row
+      cx += 0.02f * U(rng), cy += 0.02f * U(rng), cz += 0.02f * U(rng);
+      x[k] = cx, y[k] = cy, z[k] = cz;
+    }
+    const float voxel = 0.05f + 0.3f * float(rng() % 100) / 100.0f;
+    moth::Cloud3f one_by_one, blocks;
+    a.begin(voxel, n);
+    for (std::size_t k = 0; k < n; ++k) a.add(Vector3f(x[k], y[k], z[k]));
+    a.finish(one_by_one);
+    b.begin(voxel, n);
+    for (std::size_t k = 0; k < n;) {  // uneven spans, across block boundaries
+      const std::size_t m = std::min<std::size_t>(n - k, 1 + rng() % 150);
+      b.add_points(x.data() + k, y.data() + k, z.data() + k, m);
+      k += m;
+    }
+    b.finish(blocks);
+    ASSERT_EQ(blocks.size(), one_by_one.size()) << "trial " << trial;
+    for (std::size_t k = 0; k < blocks.size(); ++k) {
+      EXPECT_EQ(b.points_in_voxel(k), a.points_in_voxel(k));
+      EXPECT_LE((blocks[k] - one_by_one[k]).norm(), 1e-5f);
+    }
+  }
+  std::vector<float> x(100, 1.0f), y(100, 1.0f), z(100, 1.0f);
+  z[70] = std::numeric_limits<float>::infinity();
+  b.begin(0.1f, 100);
+  EXPECT_THROW(b.add_points(x.data(), y.data(), z.data(), 100), moth::InvalidArgument);
+  z[70] = 1.0f;
+  x[3] = 2e6f;  // beyond kMaxVoxelIndex voxels of 0.1 m
+  b.begin(0.1f, 100);
+  EXPECT_THROW(b.add_points(x.data(), y.data(), z.data(), 100), moth::InvalidArgument);
 }
 
 }  // namespace

@@ -19,6 +19,19 @@
 ///    artificial endpoints (paper 000 section 5).
 ///
 /// Every pixel is counted once: pixels = invalid + out_of_range + no_ray + clustered_out + kept.
+///
+/// Implementation: with clustering, steps 1 and 2 are one pass — each row is decoded (branch-free,
+/// vectorised) into the clusterer's row buffer just before the clusterer consumes it, and no
+/// decoded image is stored; steps 3 and 4 then walk the kept runs of the clusterer (not every
+/// pixel), re-decode their values from the input image (the same expression, so the same
+/// metres), back-project them with a structure-of-arrays direction table in blocks that
+/// vectorise and stream them into `VoxelDownsampler::add_points`. Without clustering, a decoded
+/// image is kept and its spans of kept pixels are streamed the same way. Measured with
+/// `bm_depth_to_cloud` (Release, one core of a shared, loaded machine, simulated HoloLens 2
+/// frames, clustering and downsampling on; the previous implementation — decoded image,
+/// per-pixel union–find, per-pixel voxel read-modify-write — in the same runs): AHAT 512×512
+/// 2.2–2.8 → 0.72–0.76 ms per frame (PCL pipeline 5.9–6.2 ms, so about 8× instead of 2.9×),
+/// long throw 320×288 1.8–2.0 → 0.84–0.90 ms (PCL 47–50 ms, about 55× instead of 26×).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -27,6 +40,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -106,7 +120,9 @@ class DepthToCloud {
     p_.validate();
     if (w_ < 0 || h_ < 0) raise_invalid("DepthToCloud: camera size ", w_, "x", h_, " is negative");
     const std::size_t n = pixel_count();
-    dir_.resize(n);
+    dx_.resize(n);
+    dy_.resize(n);
+    dz_.resize(n);
     has_dir_.resize(n);
     for (int v = 0; v < h_; ++v) {
       for (int u = 0; u < w_; ++u) {
@@ -120,11 +136,14 @@ class DepthToCloud {
             d = ray / ray.z();
           }
         }
-        dir_[i] = d;
+        dx_[i] = d.x(), dy_[i] = d.y(), dz_[i] = d.z();
         has_dir_[i] = d.squaredNorm() > 0.0f ? 1 : 0;
       }
     }
-    metres_ = Image<float>(w_, h_, 0.0f);
+    row_has_all_rays_.assign(static_cast<std::size_t>(h_), 1);
+    for (std::size_t i = 0; i < n; ++i)
+      if (has_dir_[i] == 0) row_has_all_rays_[i / static_cast<std::size_t>(w_)] = 0;
+    if (!p_.cluster) metres_ = Image<float>(w_, h_, 0.0f);  // the clustered path decodes row by row
   }
 
   /// The camera model.
@@ -151,7 +170,8 @@ class DepthToCloud {
     require_valid_rigid("DepthToCloud: T_world_sensor", T_world_sensor);
     constexpr bool kIsFloat = std::is_same_v<T, float>;
     const float scale = static_cast<float>(kIsFloat ? p_.float_scale : p_.depth_scale);
-    const Counts c = decode(depth, scale);
+    // Pass 1: decode (+ clustering, fed row by row as the rows are decoded).
+    const Counts c = p_.cluster ? decode_and_cluster(depth, scale) : decode(depth, scale);
     const long long valid = static_cast<long long>(pixel_count()) - c.invalid;
     if (valid >= 100 && 2 * c.huge > valid) unit_mismatch(depth, scale, kIsFloat, c.huge, valid);
 
@@ -168,25 +188,70 @@ class DepthToCloud {
 
     const Eigen::Matrix3f R = T_world_sensor.linear().cast<float>();
     const Eigen::Vector3f t = T_world_sensor.translation().cast<float>();
-    const Image<std::int32_t>* labels = nullptr;
-    if (p_.cluster) {
-      labels = &clusterer_.label(metres_.view(), p_.clustering);
-      out.clustered_out = static_cast<int>(clusterer_.dropped_pixels());
-    }
-    if (p_.downsample_voxel > 0.0f) {
-      // Points stream straight into the voxel accumulators: no intermediate cloud.
+    const Transform x(R, t);
+    const bool downsample = p_.downsample_voxel > 0.0f;
+    // Pass 2: world-frame points of the kept pixels, one span of a row at a time, straight
+    // into the voxel accumulators (no intermediate cloud) or densely into out.points.
+    if (downsample) {
       downsampler_.begin(p_.downsample_voxel, pixel_count());
-      const std::size_t n = labels != nullptr ? stream_to_voxels<true>(labels->data(), R, t)
-                                              : stream_to_voxels<false>(nullptr, R, t);
-      downsampler_.finish(out.points);
-      out.kept = static_cast<int>(n);
     } else {
       out.points.resize(pixel_count());  // no allocation once the capacity is there; trimmed below
-      const std::size_t n = labels != nullptr ? back_project<true>(labels->data(), out.points, R, t)
-                                              : back_project<false>(nullptr, out.points, R, t);
-      out.points.resize(n);
-      out.kept = static_cast<int>(n);
     }
+    std::size_t n = 0;
+    auto emit = [&](const auto* values, float value_scale, int v, std::int32_t begin, std::int32_t end) {
+      const std::size_t i0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(begin);
+      const std::size_t count = static_cast<std::size_t>(end - begin);
+      constexpr std::size_t kBlock = VoxelDownsampler::kBlock;
+      for (std::size_t k0 = 0; k0 < count; k0 += kBlock) {
+        const std::size_t m = count - k0 < kBlock ? count - k0 : kBlock;
+        // Local blocks: the compiler sees they alias nothing, so the kernel vectorises.
+        float wx[kBlock], wy[kBlock], wz[kBlock];
+        world_points(values + begin + k0, value_scale, i0 + k0, m, x, wx, wy, wz);
+        if (downsample) {
+          downsampler_.add_points(wx, wy, wz, m);
+        } else {
+          Eigen::Vector3f* dst = out.points.data() + n;
+          for (std::size_t k = 0; k < m; ++k) dst[k] = Eigen::Vector3f(wx[k], wy[k], wz[k]);
+        }
+        n += m;
+      }
+    };
+    if (p_.cluster) {
+      out.clustered_out = static_cast<int>(clusterer_.dropped_pixels());
+      // Kept runs, joined where they touch in a row; values are decoded again from `depth`
+      // (the same expression as pass 1, so the same metres).
+      const std::span<const DepthRun> runs = clusterer_.runs();
+      for (std::size_t r = 0; r < runs.size();) {
+        if (runs[r].label == 0) {
+          ++r;
+          continue;
+        }
+        const std::int32_t v = runs[r].row, begin = runs[r].begin;
+        std::int32_t end = runs[r].end;
+        for (++r; r < runs.size() && runs[r].row == v && runs[r].begin == end && runs[r].label != 0; ++r) end = runs[r].end;
+        emit(depth.row(v), scale, v, begin, end);
+      }
+    } else {
+      // Spans of kept decoded values (the others are NaN).
+      for (int v = 0; v < h_; ++v) {
+        const float* m = metres_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(w_);
+        for (int u = 0; u < w_;) {
+          if (!(m[u] > 0.0f)) {
+            ++u;
+            continue;
+          }
+          const int begin = u;
+          while (u < w_ && m[u] > 0.0f) ++u;
+          emit(m, 1.0f, v, begin, u);
+        }
+      }
+    }
+    if (downsample) {
+      downsampler_.finish(out.points);
+    } else {
+      out.points.resize(n);
+    }
+    out.kept = static_cast<int>(n);
 
     if (p_.no_return_stride > 0) {
       const int k = p_.no_return_stride;
@@ -195,7 +260,8 @@ class DepthToCloud {
         for (int u = 0; u < w_; u += k) {
           const float d = static_cast<float>(row[u]) * scale;
           const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(u);
-          if (!is_valid(d) && has_dir_[i]) out.no_return_directions.push_back(R * dir_[i].normalized());
+          if (!is_valid(d) && has_dir_[i])
+            out.no_return_directions.push_back(R * Eigen::Vector3f(dx_[i], dy_[i], dz_[i]).normalized());
         }
       }
     }
@@ -223,83 +289,89 @@ class DepthToCloud {
     return d > 0.0f && d <= std::numeric_limits<float>::max();  // false for NaN and +inf
   }
 
-  // Pass 1: metres_ = decoded value where the pixel is valid, in range and has a ray, else 0.
-  // Branch-free per pixel; the scale (uint16 vs float) is hoisted by the caller.
-  template <class T>
-  Counts decode(ImageView<const T> depth, float scale) {
-    Counts c;
-    const float lo = p_.min_depth, hi = p_.max_depth, huge = 10.0f * p_.max_depth;
-    constexpr float kMaxFloat = std::numeric_limits<float>::max();
-    for (int v = 0; v < h_; ++v) {
-      const T* src = depth.row(v);
-      const std::size_t base = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_);
-      float* dst = metres_.data() + base;
-      const std::uint8_t* has = has_dir_.data() + base;
-      int invalid = 0, out_of_range = 0, no_ray = 0, n_huge = 0;
-      for (int u = 0; u < w_; ++u) {
-        // Bitwise & on the comparisons (not &&) keeps the loop free of data-dependent branches,
-        // which noisy depth images would mispredict.
-        const float d = static_cast<float>(src[u]) * scale;
-        const int valid = int(d > 0.0f) & int(d <= kMaxFloat);  // 0 for NaN and +inf
-        const int in_range = valid & int(d >= lo) & int(d <= hi);
-        const int keep = in_range & int(has[u]);
-        invalid += valid ^ 1;
-        out_of_range += valid & (in_range ^ 1);
-        no_ray += in_range & (keep ^ 1);
-        n_huge += valid & int(d > huge);
-        dst[u] = keep ? d : 0.0f;
-      }
-      c.invalid += invalid, c.out_of_range += out_of_range, c.no_ray += no_ray, c.huge += n_huge;
-    }
-    return c;
-  }
-
-  // Pass 3 with downsampling: world-frame points of the kept pixels (label > 0 when
-  // clustered, else metres > 0) straight into the voxel accumulators. Returns the count.
-  template <bool kClustered>
-  std::size_t stream_to_voxels(const std::int32_t* labels, const Eigen::Matrix3f& R, const Eigen::Vector3f& t) {
-    const float* m = metres_.data();
-    const std::size_t count = pixel_count();
-    const Transform x(R, t);
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < count; ++i) {
-      const bool keep = kClustered ? labels[i] > 0 : m[i] > 0.0f;
-      if (!keep) continue;
-      downsampler_.add(x(dir_[i], m[i]));
-      ++n;
-    }
-    return n;
-  }
-
-  // Pass 3 without downsampling: world-frame points of the kept pixels densely into dst.
-  template <bool kClustered>
-  std::size_t back_project(const std::int32_t* labels, Cloud3f& dst, const Eigen::Matrix3f& R,
-                           const Eigen::Vector3f& t) const {
-    const float* m = metres_.data();
-    const std::size_t count = pixel_count();
-    const Transform x(R, t);
-    Eigen::Vector3f* out = dst.data();
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < count; ++i) {
-      const bool keep = kClustered ? labels[i] > 0 : m[i] > 0.0f;
-      if (!keep) continue;
-      out[n++] = x(dir_[i], m[i]);
-    }
-    return n;
-  }
-
-  // p_world = R · (dir · value) + t with the coefficients in locals, so the per-pixel loops
-  // keep them in registers.
+  // p_world = R · (dir · value) + t, the coefficients as scalars (see `world_points`).
   struct Transform {
     float r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz;
     Transform(const Eigen::Matrix3f& R, const Eigen::Vector3f& t)
         : r00(R(0, 0)), r01(R(0, 1)), r02(R(0, 2)), r10(R(1, 0)), r11(R(1, 1)), r12(R(1, 2)),
           r20(R(2, 0)), r21(R(2, 1)), r22(R(2, 2)), tx(t.x()), ty(t.y()), tz(t.z()) {}
-    [[nodiscard]] Eigen::Vector3f operator()(const Eigen::Vector3f& dir, float value) const noexcept {
-      const float x = dir.x() * value, y = dir.y() * value, z = dir.z() * value;
-      return {r00 * x + r01 * y + r02 * z + tx, r10 * x + r11 * y + r12 * z + ty, r20 * x + r21 * y + r22 * z + tz};
-    }
   };
+
+  // One row of pass 1: dst = decoded value where the pixel is valid, in range and has a ray,
+  // else NaN; adds to the counts. Branch-free per pixel; the scale (uint16 vs float) is hoisted
+  // by the caller, and the ray test is dropped for rows where every pixel has a ray.
+  template <bool kAllRays, class T>
+  void decode_row(const T* src, const std::uint8_t* has, float* dst, float scale, Counts& c) const {
+    const float lo = p_.min_depth, hi = p_.max_depth, huge = 10.0f * p_.max_depth;
+    constexpr float kMaxFloat = std::numeric_limits<float>::max();
+    constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+    // Nested counts (kept ⊂ in range ⊂ valid): the other classes are differences.
+    int n_valid = 0, n_in_range = 0, n_keep = 0, n_huge = 0;
+    for (int u = 0; u < w_; ++u) {
+      // Bitwise & on the comparisons (not &&) keeps the loop free of data-dependent branches,
+      // which noisy depth images would mispredict.
+      const float d = static_cast<float>(src[u]) * scale;
+      const int valid = int(d > 0.0f) & int(d <= kMaxFloat);  // 0 for NaN and +inf
+      const int in_range = valid & int(d >= lo) & int(d <= hi);
+      int keep = in_range;
+      if constexpr (!kAllRays) keep &= int(has[u]);
+      n_valid += valid;
+      n_in_range += in_range;
+      n_keep += keep;
+      n_huge += valid & int(d > huge);
+      dst[u] = keep ? d : kNaN;
+    }
+    c.invalid += w_ - n_valid, c.out_of_range += n_valid - n_in_range, c.no_ray += n_in_range - n_keep;
+    c.huge += n_huge;
+  }
+  template <class T>
+  void decode_row(int v, const T* src, float* dst, float scale, Counts& c) const {
+    const std::size_t base = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_);
+    if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0) {
+      decode_row<true>(src, nullptr, dst, scale, c);
+    } else {
+      decode_row<false>(src, has_dir_.data() + base, dst, scale, c);
+    }
+  }
+
+  // Pass 1 without clustering: metres_ = the decoded, filtered image.
+  template <class T>
+  Counts decode(ImageView<const T> depth, float scale) {
+    Counts c;
+    for (int v = 0; v < h_; ++v) {
+      decode_row(v, depth.row(v), metres_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(w_), scale, c);
+    }
+    return c;
+  }
+
+  // Pass 1 with clustering: each row is decoded into the clusterer's row buffer as it consumes
+  // it (one pass over the image; no decoded image is stored).
+  template <class T>
+  Counts decode_and_cluster(ImageView<const T> depth, float scale) {
+    Counts c;
+    clusterer_.label_runs(w_, h_, p_.clustering, [&](int v, float* dst) { decode_row(v, depth.row(v), dst, scale, c); },
+                          InvalidDepths::kNaN);
+    return c;
+  }
+
+  // Pass 2 kernel: (ox, oy, oz)[0, count) = world-frame points of pixels i0 .. i0 + count − 1
+  // of one row with values `values[k] · scale` (structure of arrays, so the loop vectorises).
+  template <class V>
+  [[gnu::always_inline]] void world_points(const V* values, float scale, std::size_t i0, std::size_t count,
+                                           const Transform& x, float* ox, float* oy, float* oz) const {
+    const float* dx = dx_.data() + i0;
+    const float* dy = dy_.data() + i0;
+    const float* dz = dz_.data() + i0;
+    const float r00 = x.r00, r01 = x.r01, r02 = x.r02, r10 = x.r10, r11 = x.r11, r12 = x.r12;
+    const float r20 = x.r20, r21 = x.r21, r22 = x.r22, tx = x.tx, ty = x.ty, tz = x.tz;
+    for (std::size_t k = 0; k < count; ++k) {
+      const float d = static_cast<float>(values[k]) * scale;
+      const float sx = dx[k] * d, sy = dy[k] * d, sz = dz[k] * d;
+      ox[k] = r00 * sx + r01 * sy + r02 * sz + tx;
+      oy[k] = r10 * sx + r11 * sy + r12 * sz + ty;
+      oz[k] = r20 * sx + r21 * sy + r22 * sz + tz;
+    }
+  }
 
   template <class T>
   [[noreturn, gnu::cold]] void unit_mismatch(ImageView<const T> depth, float scale, bool is_float, long long huge,
@@ -336,9 +408,12 @@ class DepthToCloud {
   DepthToCloudParams p_;
   int w_;
   int h_;
-  std::vector<Eigen::Vector3f> dir_;     // per pixel: p_sensor = dir · value (unit ray, or ray / ray.z for kZ)
-  std::vector<std::uint8_t> has_dir_;    // 1 where dir_ is non-zero
-  Image<float> metres_;                  // decoded, filtered values of the current frame, m
+  // Per pixel, structure of arrays: p_sensor = (dx, dy, dz) · value (unit ray, or ray / ray.z
+  // for kZ).
+  std::vector<float> dx_, dy_, dz_;
+  std::vector<std::uint8_t> has_dir_;    // 1 where the direction is non-zero
+  std::vector<std::uint8_t> row_has_all_rays_;  // per row: 1 when every has_dir_ is 1
+  Image<float> metres_;                  // unclustered only: decoded values, m, NaN where not kept
   DepthClusterer clusterer_;
   VoxelDownsampler downsampler_;
 };

@@ -6,6 +6,15 @@
 /// their first input point. Runs in O(n) with a flat open-addressing hash table whose storage is
 /// reused across calls (the grid is aligned with the cloud's frame, so clouds of consecutive
 /// frames in the world frame share voxels).
+///
+/// Producers with points in arrays (`DepthToCloud`, one span of a depth row at a time) use
+/// `add_points`: per block of `kBlock` points the grid check and the voxel indices are computed
+/// in loops the compiler vectorises, then consecutive points of one voxel (neighbouring pixels
+/// usually share one) are summed in registers and added to the voxel's accumulator once per
+/// stretch, instead of one hash-table look-up and read-modify-write per point. Centroids,
+/// their order and `points_in_voxel` are those of `add`, except for the summation order: a
+/// stretch is summed first (in double), then added to the voxel's sum — differences are at
+/// the level of double rounding, far below a float's resolution.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -27,6 +36,8 @@ class VoxelDownsampler {
  public:
   /// Largest |floor(coordinate / voxel_size)| the packed 21-bit-per-axis voxel key can hold.
   static constexpr std::int64_t kMaxVoxelIndex = (std::int64_t{1} << 20) - 1;
+  /// Points per block of `add_points`.
+  static constexpr std::size_t kBlock = 64;
 
   /// Replaces `out` with the centroids of the occupied voxels of `in` (metres, any frame;
   /// `out` must not be `in`). Throws `InvalidArgument` when `voxel_size` is not finite and > 0,
@@ -69,6 +80,20 @@ class VoxelDownsampler {
     ++a.n;
     ++added_;
   }
+  /// Adds `n` points given as coordinate arrays (metres; point k = (`x[k]`, `y[k]`, `z[k]`)),
+  /// the same as `add` on each in order but in blocks the compiler vectorises: voxel keys and
+  /// the grid check per block, then each stretch of consecutive points in one voxel is summed
+  /// in registers and added to its voxel once. Only the summation order differs from `add`
+  /// (see the file comment). Throws `InvalidArgument` for a non-finite point or one beyond
+  /// `kMaxVoxelIndex` voxels from the origin; the points before it in its block of `kBlock`
+  /// are then not added.
+  void add_points(const float* x, const float* y, const float* z, std::size_t n) {
+    for (std::size_t k = 0; k < n; k += kBlock) {
+      const std::size_t m = n - k < kBlock ? n - k : kBlock;
+      add_block(x + k, y + k, z + k, m);
+    }
+  }
+
   /// Replaces `out` with the centroids of the voxels added since `begin`, in first-seen order.
   void finish(Cloud3f& out) {
     out.resize(acc_.size());
@@ -90,6 +115,63 @@ class VoxelDownsampler {
 
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+
+  // floor() in 32 bits for |s| < 2^20 (vectorises; equals floor_int there).
+  [[nodiscard]] static std::int32_t floor_int32(float s) noexcept {
+    const auto q = static_cast<std::int32_t>(s);
+    return q - static_cast<std::int32_t>(s < static_cast<float>(q));
+  }
+
+  // Adds the sums of `count` consecutive points of voxel `key` to its accumulator.
+  void flush(std::uint64_t key, double sx, double sy, double sz, std::size_t count) {
+    if (key != last_key_) {
+      last_key_ = key;
+      last_acc_ = find_or_insert(key);
+    }
+    Accumulator& a = acc_[last_acc_];
+    a.x += sx, a.y += sy, a.z += sz;
+    a.n += static_cast<std::int64_t>(count);
+  }
+
+  // `add_points` for 1 ≤ m ≤ kBlock points.
+  void add_block(const float* x, const float* y, const float* z, std::size_t m) {
+    constexpr float kLim = static_cast<float>(kMaxVoxelIndex);
+    const float inv = inv_;
+    // The grid check first, so that the key loop only ever casts in-range values (the cast is
+    // undefined for the others). Both loops are branch-free and vectorise.
+    int bad = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const float sx = x[k] * inv, sy = y[k] * inv, sz = z[k] * inv;
+      bad |= int(!(std::abs(sx) < kLim)) | int(!(std::abs(sy) < kLim)) | int(!(std::abs(sz) < kLim));
+    }
+    if (bad != 0) {
+      for (std::size_t k = 0; k < m; ++k) {
+        const float sx = x[k] * inv, sy = y[k] * inv, sz = z[k] * inv;
+        if (!(std::abs(sx) < kLim && std::abs(sy) < kLim && std::abs(sz) < kLim))
+          out_of_grid(added_ + k, Eigen::Vector3f(x[k], y[k], z[k]), voxel_);
+      }
+    }
+    std::int32_t qx[kBlock], qy[kBlock], qz[kBlock];
+    for (std::size_t k = 0; k < m; ++k) {
+      qx[k] = floor_int32(x[k] * inv), qy[k] = floor_int32(y[k] * inv), qz[k] = floor_int32(z[k] * inv);
+    }
+    // Consecutive points of one voxel are summed in registers; the voxel's accumulator is
+    // updated once per stretch, when the key changes.
+    std::uint64_t key = pack(qx[0], qy[0], qz[0]);
+    double sx = 0.0, sy = 0.0, sz = 0.0;
+    std::size_t first = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint64_t kk = pack(qx[k], qy[k], qz[k]);
+      if (kk != key) {
+        flush(key, sx, sy, sz, k - first);
+        key = kk, first = k;
+        sx = sy = sz = 0.0;
+      }
+      sx += static_cast<double>(x[k]), sy += static_cast<double>(y[k]), sz += static_cast<double>(z[k]);
+    }
+    flush(key, sx, sy, sz, m - first);
+    added_ += m;
+  }
 
   struct Accumulator {
     double x, y, z;  // sums, metres
