@@ -127,7 +127,10 @@ class HashedOccupancyMap {
     const bool border = p_.free_border == FreeBorderRule::kUnknownInMap;
     if (voxel_in_range(lo, p_.resolution) && voxel_in_range(hi, p_.resolution) &&
         setup_grid(key_of(lo), key_of(hi))) {
+      // The beams are collected first (setting the endpoints' occupied bits, which alone decide
+      // which points cast with one beam per endpoint voxel), then walked in the grid.
       std::uint8_t* const g = grid_.data();
+      beam_ends_.clear();
       if (!beams_may_be_cut(box, origin)) {
         // Pass 2: the grid index of every point's voxel; pass 3: the beams, one test a point
         // before any walking (with one beam per endpoint voxel, most points end in a voxel
@@ -135,7 +138,6 @@ class HashedOccupancyMap {
         const VoxelGridShape shape{g_lo_, static_cast<std::int32_t>(g_nx_), static_cast<std::int32_t>(g_ny_),
                                    static_cast<std::int32_t>(g_nz_)};
         constexpr std::size_t kChunk = 2048;
-        beam_ends_.clear();
         point_index_.resize(std::min(n, kChunk));
         std::int32_t* const index = point_index_.data();
         for (std::size_t begin = 0; begin < n; begin += kChunk) {
@@ -145,23 +147,25 @@ class HashedOccupancyMap {
           for (std::size_t i = 0; i < count; ++i) {
             const std::int32_t e = index[i];
             if (e < 0 || (one_per_voxel && (g[e] & kGridOcc) != 0)) continue;
-            g[e] |= kGridOcc;  // before the walk: only the occupied bit decides which points cast
+            g[e] |= kGridOcc;
             beam_ends_.emplace_back(chunk[3 * i], chunk[3 * i + 1], chunk[3 * i + 2]);
           }
         }
         for_each_artificial_beam(origin, no_return_directions,
                                  [&](const Eigen::Vector3f& end, const VoxelKey&) { beam_ends_.push_back(end); });
-        walk_grid_interleaved(origin, beam_ends_);
       } else {
-        // Pass 2: walk the beams in the grid, setting bits (occupied wins by bitwise or).
+        // Beams that `max_range` may cut: point by point.
         for_each_beam(points, origin, no_return_directions,
                       [&](const Eigen::Vector3f& end, const VoxelKey& key, bool hit) {
-                        const std::int64_t e = grid_index(key);
-                        if (hit && one_per_voxel && (g[e] & kGridOcc) != 0) return;
-                        walk_grid(origin, end);
-                        if (hit) g[e] |= kGridOcc;
+                        if (hit) {
+                          const std::int64_t e = grid_index(key);
+                          if (one_per_voxel && (g[e] & kGridOcc) != 0) return;
+                          g[e] |= kGridOcc;
+                        }
+                        beam_ends_.push_back(end);
                       });
       }
+      walk_grid_interleaved(origin, beam_ends_);  // free bits, or-ed: occupied wins
       finish_dense(border);
       return;
     }
@@ -254,7 +258,8 @@ class HashedOccupancyMap {
   /// Heap bytes held by blocks, hash table and scratch.
   [[nodiscard]] std::size_t memory_bytes() const noexcept {
     return blocks_.size() * (sizeof(Block) + sizeof(std::unique_ptr<Block>)) + table_.size() * sizeof(Entry) +
-           touched_.capacity() * sizeof(Touched) + grid_.capacity();
+           touched_.capacity() * sizeof(Touched) + grid_.capacity() + point_index_.capacity() * sizeof(std::int32_t) +
+           xyz_.capacity() * sizeof(float) + beam_ends_.capacity() * sizeof(Eigen::Vector3f);
   }
   /// Drops blocks whose centre is farther than `radius` (m) from `centre`.
   void evict_beyond(const Eigen::Vector3f& centre, float radius) {
@@ -542,11 +547,6 @@ class HashedOccupancyMap {
       finish(a);
     }
   }
-  // Marks the voxels of the beam origin → end free in the grid (the end's voxel included).
-  MOTH_ALWAYS_INLINE void walk_grid(const Eigen::Vector3f& origin, const Eigen::Vector3f& end) {
-    std::uint8_t* const g = grid_.data();
-    traverse_voxels(origin, end, p_.resolution, [&](const VoxelKey& k) { g[grid_index(k)] |= kGridFree; });
-  }
   // Sizes the dense grid over [lo, hi] plus a one-voxel margin (so that every marked voxel's
   // face neighbours lie inside), aligned to blocks; false when it would exceed the limit.
   bool setup_grid(const VoxelKey& lo, const VoxelKey& hi) {
@@ -685,7 +685,7 @@ class HashedOccupancyMap {
   std::vector<std::uint8_t> grid_;  // dense scratch, all zero between frames
   std::vector<std::int32_t> point_index_;  // per point of a chunk of the frame: grid index, −1 = skipped
   std::vector<float> xyz_;                 // the frame's points as packed floats, for other cloud types
-  std::vector<Eigen::Vector3f> beam_ends_;  // the frame's beams (batched path), walked after the scan
+  std::vector<Eigen::Vector3f> beam_ends_;  // the frame's beams in the grid, walked after they are collected
   VoxelKey g_lo_{};
   std::int64_t g_nx_ = 0, g_ny_ = 0, g_nz_ = 0, g_base_ = 0;
   const Block* known_memo_ = nullptr;
