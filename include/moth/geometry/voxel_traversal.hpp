@@ -106,7 +106,12 @@ class VoxelWalk {
     cy_ += by ? step_[1] : 0;
     cz_ += bz ? step_[2] : 0;
     index_ += bx ? ix_ : (by ? iy_ : iz_);
-    const std::int64_t nx = tx_ + dx_, ny = ty_ + dy_, nz = tz_ + dz_;
+    // The sums in unsigned arithmetic: an axis that has arrived holds kInf, and its (unused) sum
+    // must not be a signed overflow.
+    const auto sum = [](std::int64_t t, std::int64_t d) {
+      return static_cast<std::int64_t>(static_cast<std::uint64_t>(t) + static_cast<std::uint64_t>(d));
+    };
+    const std::int64_t nx = sum(tx_, dx_), ny = sum(ty_, dy_), nz = sum(tz_, dz_);
     tx_ = bx ? (nx == ex_ ? kInf : nx) : tx_;
     ty_ = by ? (ny == ey_ ? kInf : ny) : ty_;
     tz_ = bz ? (nz == ez_ ? kInf : nz) : tz_;
