@@ -22,13 +22,13 @@ TEST(VoxelBatchProperty, MatchesTheScalarDefinitions) {
   std::uniform_int_distribution<int> kind(0, 39), step(-30, 30);
   constexpr float kInf = std::numeric_limits<float>::infinity();
   int rejected_seen = 0, accepted_seen = 0;
-  std::vector<VoxelBatchIsa> isas;
-  for (const VoxelBatchIsa isa :
-       {VoxelBatchIsa::kScalar, VoxelBatchIsa::kSse2, VoxelBatchIsa::kAvx2}) {
-    if (voxel_batch_isa_available(isa)) isas.push_back(isa);
+  std::vector<SimdIsa> isas;
+  for (const SimdIsa isa :
+       {SimdIsa::kScalar, SimdIsa::kSse2, SimdIsa::kAvx2}) {
+    if (simd_isa_available(isa)) isas.push_back(isa);
   }
   std::cout << "[ info     ] instruction sets tested:";
-  for (const VoxelBatchIsa isa : isas) std::cout << ' ' << static_cast<int>(isa);
+  for (const SimdIsa isa : isas) std::cout << ' ' << static_cast<int>(isa);
   std::cout << " (0 scalar, 1 SSE2, 2 AVX2)\n";
   for (int trial = 0; trial < 3000; ++trial) {
     const float res = (trial % 3 == 0) ? 0.05f : ((trial % 3 == 1) ? 0.1f : 0.013f);
@@ -70,7 +70,7 @@ TEST(VoxelBatchProperty, MatchesTheScalarDefinitions) {
     const VoxelKey klo = voxel_of(lo, res), khi = voxel_of(hi, res);
     const VoxelGridShape grid{klo + VoxelKey{-1, -2, -3}, khi.x - klo.x + 3, khi.y - klo.y + 5,
                               khi.z - klo.z + 7};
-    for (const VoxelBatchIsa isa : isas) {
+    for (const SimdIsa isa : isas) {
       SCOPED_TRACE(::testing::Message() << "isa " << static_cast<int>(isa) << ", trial " << trial);
       const PointBox box = accepted_points_box(xyz.data(), n, origin, res, isa);
       ASSERT_EQ(box.lo, lo);

@@ -583,6 +583,14 @@ void run_random_trials(std::uint32_t seed, int trials) {
     DepthCloud out;
     stage.convert(img.view(), pose, out);
     expect_matches_reference(out, reference_convert(pin, p, img, pose), what);
+    // The baseline code (no AVX2 even where the processor has it) gives exactly the same.
+    DepthToCloudParams baseline_params = p;
+    baseline_params.simd = false;
+    const DepthCloud baseline = DepthToCloud(pin, baseline_params)(img.view(), pose);
+    EXPECT_TRUE(baseline.points == out.points) << what << ": baseline code";
+    EXPECT_TRUE(baseline.no_return_directions == out.no_return_directions) << what << ": baseline code";
+    EXPECT_EQ(baseline.kept, out.kept) << what;
+    EXPECT_EQ(baseline.clustered_out, out.clustered_out) << what;
     stage.convert(img.view(), pose, out);  // a reused output and stage give the same again
     expect_matches_reference(out, reference_convert(pin, p, img, pose), what + " again");
     // A ray table with holes: pixels without a ray.

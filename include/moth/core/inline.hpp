@@ -7,6 +7,9 @@
 
 #if defined(__GNUC__) || defined(__clang__)
 #define MOTH_ALWAYS_INLINE [[gnu::always_inline]] inline
+/// The same for a lambda, written after its parameter list: `[&](int i) MOTH_LAMBDA_ALWAYS_INLINE { ... }`.
+#define MOTH_LAMBDA_ALWAYS_INLINE __attribute__((always_inline))
 #else
 #define MOTH_ALWAYS_INLINE inline
+#define MOTH_LAMBDA_ALWAYS_INLINE
 #endif

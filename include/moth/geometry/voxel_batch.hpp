@@ -9,8 +9,9 @@
 /// they use for the last few points. On x86 they go eight points at a time with AVX2 when the
 /// processor has it (chosen at run time, so the library needs no -m flags) and four at a time
 /// with SSE2 otherwise: the three interleaved coordinates are deinterleaved with blends and
-/// permutes (AVX2) or six shuffles (SSE2). Elsewhere the scalar loop runs. `VoxelBatchIsa` selects
-/// a path explicitly (the tests run every available one against the scalar definitions).
+/// permutes (AVX2) or six shuffles (SSE2). Elsewhere the scalar loop runs. A `SimdIsa`
+/// (core/simd.hpp) argument selects a path explicitly (the tests run every available one against
+/// the scalar definitions).
 /// Measured on simulated HoloLens 2 AHAT frames (180k points) in the hashed map, the two passes
 /// together (perf shares of `bm_occupancy_map`): about 7 ns a point scalar, 2.2 ns with SSE2,
 /// 1.2 ns with AVX2.
@@ -22,59 +23,12 @@
 #include <cstdint>
 
 #include "moth/core/inline.hpp"
+#include "moth/core/simd.hpp"
 #include "moth/geometry/voxel_key.hpp"
-
-#if defined(__SSE2__) || defined(_M_X64)
-#include <emmintrin.h>
-#define MOTH_VOXEL_BATCH_SSE2 1
-#endif
-#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
-#include <immintrin.h>
-#define MOTH_VOXEL_BATCH_AVX2 1
-#define MOTH_TARGET_AVX2 __attribute__((target("avx2")))
-#endif
 
 namespace moth {
 
-/// Instruction sets the batch functions can use.
-enum class VoxelBatchIsa : std::uint8_t {
-  kScalar,  ///< Plain C++, one point at a time.
-  kSse2,    ///< Four points at a time (x86-64 baseline).
-  kAvx2,    ///< Eight points at a time (x86-64 processors since about 2013).
-};
-
-/// Whether this build and processor can run `isa`.
-[[nodiscard]] inline bool voxel_batch_isa_available(VoxelBatchIsa isa) noexcept {
-  switch (isa) {
-    case VoxelBatchIsa::kScalar:
-      return true;
-    case VoxelBatchIsa::kSse2:
-#ifdef MOTH_VOXEL_BATCH_SSE2
-      return true;
-#else
-      return false;
-#endif
-    case VoxelBatchIsa::kAvx2:
-#ifdef MOTH_VOXEL_BATCH_AVX2
-    {
-      static const bool has = __builtin_cpu_supports("avx2") != 0;
-      return has;
-    }
-#else
-      return false;
-#endif
-  }
-  return false;
-}
-
-/// The fastest available `VoxelBatchIsa`.
-[[nodiscard]] inline VoxelBatchIsa best_voxel_batch_isa() noexcept {
-  if (voxel_batch_isa_available(VoxelBatchIsa::kAvx2)) return VoxelBatchIsa::kAvx2;
-  if (voxel_batch_isa_available(VoxelBatchIsa::kSse2)) return VoxelBatchIsa::kSse2;
-  return VoxelBatchIsa::kScalar;
-}
-
-#ifdef MOTH_VOXEL_BATCH_SSE2
+#ifdef MOTH_SIMD_SSE2
 namespace detail {
 // Points i … i+3 of packed x, y, z floats as one vector a coordinate.
 MOTH_ALWAYS_INLINE void load_xyz4(const float* p, __m128& x, __m128& y, __m128& z) {
@@ -115,7 +69,7 @@ inline float hmax4(__m128 v) {
 }  // namespace detail
 #endif
 
-#ifdef MOTH_VOXEL_BATCH_AVX2
+#ifdef MOTH_SIMD_AVX2
 namespace detail {
 // Points i … i+7 of packed x, y, z floats as one vector a coordinate: each coordinate sits in
 // distinct lanes of the three loads, so two blends gather it and one permute orders it.
@@ -214,21 +168,21 @@ inline constexpr std::int64_t kMaxBatchGridCells = std::int64_t{1} << 24;
 
 /// The box of `origin` and of the points among `xyz[0 .. 3n)` that `voxel_in_range(p, resolution)`
 /// accepts (the others, NaN and ±inf among them, are left out).
-/// `isa` must be available (`voxel_batch_isa_available`).
+/// `isa` must be available (`simd_isa_available`).
 [[nodiscard]] inline PointBox accepted_points_box(const float* xyz, std::size_t n, const Eigen::Vector3f& origin,
-                                                   float resolution, VoxelBatchIsa isa = best_voxel_batch_isa()) {
+                                                   float resolution, SimdIsa isa = best_simd_isa()) {
   const float limit = static_cast<float>(kMaxVoxelCoordinate) * resolution;  // as voxel_in_range
   float lx = origin.x(), ly = origin.y(), lz = origin.z(), hx = lx, hy = ly, hz = lz;
   std::size_t i = 0;
-#ifdef MOTH_VOXEL_BATCH_AVX2
-  if (isa == VoxelBatchIsa::kAvx2) {
+#ifdef MOTH_SIMD_AVX2
+  if (isa == SimdIsa::kAvx2) {
     float o[3] = {lx, ly, lz}, lo[3] = {lx, ly, lz}, hi[3] = {lx, ly, lz};
     i = detail::box_avx2(xyz, n, limit, o, lo, hi);
     lx = lo[0], ly = lo[1], lz = lo[2], hx = hi[0], hy = hi[1], hz = hi[2];
   }
 #endif
-#ifdef MOTH_VOXEL_BATCH_SSE2
-  if (isa == VoxelBatchIsa::kSse2 && n >= 4) {
+#ifdef MOTH_SIMD_SSE2
+  if (isa == SimdIsa::kSse2 && n >= 4) {
     const __m128 sign = _mm_set1_ps(-0.0f), lim = _mm_set1_ps(limit);
     const __m128 ox = _mm_set1_ps(origin.x()), oy = _mm_set1_ps(origin.y()), oz = _mm_set1_ps(origin.z());
     __m128 mnx = ox, mny = oy, mnz = oz, mxx = ox, mxy = oy, mxz = oz;
@@ -256,18 +210,18 @@ inline constexpr std::int64_t kMaxBatchGridCells = std::int64_t{1} << 24;
 /// `out[i]` = index in `grid` of `voxel_of(point i, resolution)`, or −1 when `voxel_in_range`
 /// rejects point i; returns the number of rejected points. Every accepted point must lie in the
 /// grid (build it from `accepted_points_box`), and `grid.cells()` must fit an `int32_t`.
-/// `isa` must be available (`voxel_batch_isa_available`).
+/// `isa` must be available (`simd_isa_available`).
 inline std::size_t voxel_grid_indices(const float* xyz, std::size_t n, float resolution, const VoxelGridShape& grid,
-                                      std::int32_t* out, VoxelBatchIsa isa = best_voxel_batch_isa()) {
+                                      std::int32_t* out, SimdIsa isa = best_simd_isa()) {
   const float inv = 1.0f / resolution;  // as voxel_of
   const float limit = static_cast<float>(kMaxVoxelCoordinate) * resolution;
   const std::int32_t sy = grid.nx, sz = grid.nx * grid.ny;
   std::size_t accepted = 0, i = 0;
-#ifdef MOTH_VOXEL_BATCH_AVX2
-  if (isa == VoxelBatchIsa::kAvx2) i = detail::indices_avx2(xyz, n, inv, limit, grid.lo, sy, sz, out, accepted);
+#ifdef MOTH_SIMD_AVX2
+  if (isa == SimdIsa::kAvx2) i = detail::indices_avx2(xyz, n, inv, limit, grid.lo, sy, sz, out, accepted);
 #endif
-#ifdef MOTH_VOXEL_BATCH_SSE2
-  if (isa == VoxelBatchIsa::kSse2 && n >= 4 && grid.cells() <= kMaxBatchGridCells) {
+#ifdef MOTH_SIMD_SSE2
+  if (isa == SimdIsa::kSse2 && n >= 4 && grid.cells() <= kMaxBatchGridCells) {
     const __m128 sign = _mm_set1_ps(-0.0f), lim = _mm_set1_ps(limit), vinv = _mm_set1_ps(inv);
     const __m128i lo_x = _mm_set1_epi32(grid.lo.x), lo_y = _mm_set1_epi32(grid.lo.y), lo_z = _mm_set1_epi32(grid.lo.z);
     const __m128 fsy = _mm_set1_ps(static_cast<float>(sy)), fsz = _mm_set1_ps(static_cast<float>(sz));

@@ -44,6 +44,7 @@
 
 #include "moth/core/error.hpp"
 #include "moth/core/image_view.hpp"
+#include "moth/core/inline.hpp"
 
 namespace moth {
 
@@ -103,7 +104,7 @@ class DepthClusterer {
   /// counts; the label image is written only when `labels()` is called. Throws
   /// `InvalidArgument` for invalid `params` or a negative size.
   template <class RowSource>
-  void label_runs(int width, int height, const DepthClusterParams& params, RowSource&& row_source,
+  MOTH_ALWAYS_INLINE void label_runs(int width, int height, const DepthClusterParams& params, RowSource&& row_source,
                   InvalidDepths invalid = InvalidDepths::kAny) {
     params.validate();
     if (width < 0 || height < 0) raise_invalid("DepthClusterer: image size ", width, "x", height, " is negative");
@@ -196,7 +197,7 @@ class DepthClusterer {
   // kStart / kEnd bits of the row's runs: u starts a run when it is valid and not joined to
   // u − 1, ends one when it is valid and not joined to u + 1. Branch-free loops the compiler
   // vectorises; join[] is 32-bit so that no loop mixes lane widths until the final byte.
-  void flag_row(float* d, std::size_t w, const DepthClusterParams& params, bool sanitise) {
+  MOTH_ALWAYS_INLINE void flag_row(float* d, std::size_t w, const DepthClusterParams& params, bool sanitise) {
     constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
     if (sanitise) {
       for (std::size_t u = 0; u < w; ++u) d[u] = valid(d[u]) ? d[u] : kNaN;

@@ -31,7 +31,10 @@
 /// frames, clustering and downsampling on; the previous implementation — decoded image,
 /// per-pixel union–find, per-pixel voxel read-modify-write — in the same runs): AHAT 512×512
 /// 2.2–2.8 → 0.72–0.76 ms per frame (PCL pipeline 5.9–6.2 ms, so about 8× instead of 2.9×),
-/// long throw 320×288 1.8–2.0 → 0.84–0.90 ms (PCL 47–50 ms, about 55× instead of 26×).
+/// long throw 320×288 1.8–2.0 → 0.84–0.90 ms (PCL 47–50 ms, about 55× instead of 26×). On
+/// processors with AVX2 the same code runs compiled for AVX2 (`DepthToCloudParams::simd`,
+/// core/simd.hpp; identical results, tested): AHAT 0.55 ms against PCL's 6.1 ms (11×), long
+/// throw 0.80 ms against 55 ms (69×), minimum of 5 runs.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -47,6 +50,8 @@
 
 #include "moth/core/error.hpp"
 #include "moth/core/image_view.hpp"
+#include "moth/core/inline.hpp"
+#include "moth/core/simd.hpp"
 #include "moth/core/point_cloud.hpp"
 #include "moth/geometry/transform.hpp"
 #include "moth/sensor/camera_model.hpp"
@@ -73,6 +78,9 @@ struct DepthToCloudParams {
   float downsample_voxel = 0.0f;  ///< Voxel edge for centroid downsampling, m, in [0, 1000]; 0 = off.
   int no_return_stride = 0;    ///< ≥ 0; k > 0: pixels (u, v) with u, v multiples of k and no return
                                ///< give world-frame unit directions; 0 = off.
+  /// Run the per-pixel loops as AVX2 code on processors that have it (core/simd.hpp; the
+  /// results are identical, tested); false keeps the baseline (SSE2) code.
+  bool simd = true;
 
   /// Throws `InvalidArgument` naming the first field out of its range.
   void validate() const {
@@ -163,6 +171,37 @@ class DepthToCloud {
   template <class T>
     requires DepthPixel<T>
   void convert(ImageView<const T> depth, const Rigid3d& T_world_sensor, DepthCloud& out) {
+#ifdef MOTH_SIMD_AVX2
+    if (p_.simd && simd_isa_available(SimdIsa::kAvx2)) {
+      convert_avx2(depth, T_world_sensor, out);
+      return;
+    }
+#endif
+    convert_impl(depth, T_world_sensor, out);
+  }
+
+  /// Converts one frame into a new `DepthCloud` (allocates; prefer `convert` with a reused
+  /// output per frame).
+  template <class T>
+    requires DepthPixel<T>
+  [[nodiscard]] DepthCloud operator()(ImageView<const T> depth, const Rigid3d& T_world_sensor) {
+    DepthCloud out;
+    convert(depth, T_world_sensor, out);
+    return out;
+  }
+
+ private:
+#ifdef MOTH_SIMD_AVX2
+  // The same code compiled for AVX2: `convert_impl` and the loops it calls are forced inline, so
+  // the compiler vectorises them eight floats wide here (and four wide in the baseline copy).
+  template <class T>
+  MOTH_TARGET_AVX2 void convert_avx2(ImageView<const T> depth, const Rigid3d& T_world_sensor, DepthCloud& out) {
+    convert_impl(depth, T_world_sensor, out);
+  }
+#endif
+
+  template <class T>
+  MOTH_ALWAYS_INLINE void convert_impl(ImageView<const T> depth, const Rigid3d& T_world_sensor, DepthCloud& out) {
     if (depth.width() != w_ || depth.height() != h_) {
       raise_invalid("DepthToCloud: depth image is ", depth.width(), "x", depth.height(), " but the camera is ", w_,
                     "x", h_);
@@ -198,7 +237,8 @@ class DepthToCloud {
       out.points.resize(pixel_count());  // no allocation once the capacity is there; trimmed below
     }
     std::size_t n = 0;
-    auto emit = [&](const auto* values, float value_scale, int v, std::int32_t begin, std::int32_t end) {
+    auto emit = [&](const auto* values, float value_scale, int v, std::int32_t begin,
+                    std::int32_t end) MOTH_LAMBDA_ALWAYS_INLINE {
       const std::size_t i0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(begin);
       const std::size_t count = static_cast<std::size_t>(end - begin);
       constexpr std::size_t kBlock = VoxelDownsampler::kBlock;
@@ -267,17 +307,6 @@ class DepthToCloud {
     }
   }
 
-  /// Converts one frame into a new `DepthCloud` (allocates; prefer `convert` with a reused
-  /// output per frame).
-  template <class T>
-    requires DepthPixel<T>
-  [[nodiscard]] DepthCloud operator()(ImageView<const T> depth, const Rigid3d& T_world_sensor) {
-    DepthCloud out;
-    convert(depth, T_world_sensor, out);
-    return out;
-  }
-
- private:
   struct Counts {
     long long invalid = 0, out_of_range = 0, no_ray = 0, huge = 0;
   };
@@ -301,7 +330,7 @@ class DepthToCloud {
   // else NaN; adds to the counts. Branch-free per pixel; the scale (uint16 vs float) is hoisted
   // by the caller, and the ray test is dropped for rows where every pixel has a ray.
   template <bool kAllRays, class T>
-  void decode_row(const T* src, const std::uint8_t* has, float* dst, float scale, Counts& c) const {
+  MOTH_ALWAYS_INLINE void decode_row(const T* src, const std::uint8_t* has, float* dst, float scale, Counts& c) const {
     const float lo = p_.min_depth, hi = p_.max_depth, huge = 10.0f * p_.max_depth;
     constexpr float kMaxFloat = std::numeric_limits<float>::max();
     constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
@@ -325,7 +354,7 @@ class DepthToCloud {
     c.huge += n_huge;
   }
   template <class T>
-  void decode_row(int v, const T* src, float* dst, float scale, Counts& c) const {
+  MOTH_ALWAYS_INLINE void decode_row(int v, const T* src, float* dst, float scale, Counts& c) const {
     const std::size_t base = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_);
     if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0) {
       decode_row<true>(src, nullptr, dst, scale, c);
@@ -336,7 +365,7 @@ class DepthToCloud {
 
   // Pass 1 without clustering: metres_ = the decoded, filtered image.
   template <class T>
-  Counts decode(ImageView<const T> depth, float scale) {
+  MOTH_ALWAYS_INLINE Counts decode(ImageView<const T> depth, float scale) {
     Counts c;
     for (int v = 0; v < h_; ++v) {
       decode_row(v, depth.row(v), metres_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(w_), scale, c);
@@ -347,9 +376,9 @@ class DepthToCloud {
   // Pass 1 with clustering: each row is decoded into the clusterer's row buffer as it consumes
   // it (one pass over the image; no decoded image is stored).
   template <class T>
-  Counts decode_and_cluster(ImageView<const T> depth, float scale) {
+  MOTH_ALWAYS_INLINE Counts decode_and_cluster(ImageView<const T> depth, float scale) {
     Counts c;
-    clusterer_.label_runs(w_, h_, p_.clustering, [&](int v, float* dst) { decode_row(v, depth.row(v), dst, scale, c); },
+    clusterer_.label_runs(w_, h_, p_.clustering, [&](int v, float* dst) MOTH_LAMBDA_ALWAYS_INLINE { decode_row(v, depth.row(v), dst, scale, c); },
                           InvalidDepths::kNaN);
     return c;
   }
@@ -357,7 +386,7 @@ class DepthToCloud {
   // Pass 2 kernel: (ox, oy, oz)[0, count) = world-frame points of pixels i0 .. i0 + count − 1
   // of one row with values `values[k] · scale` (structure of arrays, so the loop vectorises).
   template <class V>
-  [[gnu::always_inline]] void world_points(const V* values, float scale, std::size_t i0, std::size_t count,
+  MOTH_ALWAYS_INLINE void world_points(const V* values, float scale, std::size_t i0, std::size_t count,
                                            const Transform& x, float* ox, float* oy, float* oz) const {
     const float* dx = dx_.data() + i0;
     const float* dy = dy_.data() + i0;

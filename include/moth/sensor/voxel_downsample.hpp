@@ -26,6 +26,7 @@
 
 #include "moth/core/assert.hpp"
 #include "moth/core/error.hpp"
+#include "moth/core/inline.hpp"
 #include "moth/core/point_cloud.hpp"
 
 namespace moth {
@@ -87,7 +88,7 @@ class VoxelDownsampler {
   /// (see the file comment). Throws `InvalidArgument` for a non-finite point or one beyond
   /// `kMaxVoxelIndex` voxels from the origin; the points before it in its block of `kBlock`
   /// are then not added.
-  void add_points(const float* x, const float* y, const float* z, std::size_t n) {
+  MOTH_ALWAYS_INLINE void add_points(const float* x, const float* y, const float* z, std::size_t n) {
     for (std::size_t k = 0; k < n; k += kBlock) {
       const std::size_t m = n - k < kBlock ? n - k : kBlock;
       add_block(x + k, y + k, z + k, m);
@@ -134,7 +135,7 @@ class VoxelDownsampler {
   }
 
   // `add_points` for 1 ≤ m ≤ kBlock points.
-  void add_block(const float* x, const float* y, const float* z, std::size_t m) {
+  MOTH_ALWAYS_INLINE void add_block(const float* x, const float* y, const float* z, std::size_t m) {
     constexpr float kLim = static_cast<float>(kMaxVoxelIndex);
     const float inv = inv_;
     // The grid check first, so that the key loop only ever casts in-range values (the cast is
