@@ -102,7 +102,16 @@ DepthClusterParams random_params(std::mt19937& rng) {
   return p;
 }
 
+// The row kernels this machine can run: the portable code, and AVX2 where the processor has it.
+std::vector<moth::SimdIsa> isas() {
+  std::vector<moth::SimdIsa> out{moth::SimdIsa::kScalar};
+  if (moth::simd_isa_available(moth::SimdIsa::kAvx2)) out.push_back(moth::SimdIsa::kAvx2);
+  return out;
+}
+
 TEST(DepthClusterer, MatchesBruteForceFloodFill) {
+  for (const moth::SimdIsa isa : isas()) {
+  SCOPED_TRACE("isa " + std::to_string(static_cast<int>(isa)));
   std::mt19937 rng(11);
   DepthClusterer clusterer;  // reused across sizes and parameters
   for (int trial = 0; trial < 300; ++trial) {
@@ -111,7 +120,7 @@ TEST(DepthClusterer, MatchesBruteForceFloodFill) {
     const DepthClusterParams p = random_params(rng);
     int expected_clusters = 0;
     const Image<std::int32_t> expected = flood_fill(depth, p, expected_clusters);
-    const Image<std::int32_t>& got = clusterer.label(depth.view(), p);
+    const Image<std::int32_t>& got = clusterer.label(depth.view(), p, isa);
     ASSERT_EQ(got.width(), w);
     ASSERT_EQ(got.height(), h);
     ASSERT_EQ(clusterer.cluster_count(), expected_clusters) << "trial " << trial;
@@ -132,6 +141,7 @@ TEST(DepthClusterer, MatchesBruteForceFloodFill) {
       EXPECT_EQ(clusterer.cluster_sizes()[k], sizes[k]);
       EXPECT_GE(sizes[k], p.min_cluster_pixels);
     }
+  }
   }
 }
 
@@ -165,37 +175,55 @@ void expect_runs_describe(const DepthClusterer& c, const Image<float>& depth, co
     for (int u = 0; u < w; ++u) ASSERT_EQ(covered(u, v), valid(depth(u, v)) ? 1 : 0) << "trial " << trial;
 }
 
+// The row-source forms of `b` (any invalid values; the NaN promise) with the row kernels of
+// `Isa` give the labels `expected` that `a` gave.
+template <moth::SimdIsa Isa>
+void expect_row_source_forms_agree(DepthClusterer& b, const DepthClusterer& a, const Image<float>& depth,
+                                   const Image<std::int32_t>& expected, const DepthClusterParams& p, int trial) {
+  SCOPED_TRACE("isa " + std::to_string(static_cast<int>(Isa)) + ", trial " + std::to_string(trial));
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  const int w = depth.width(), h = depth.height();
+  // Any invalid values: the same labels, written lazily by labels().
+  b.label_runs<Isa>(w, h, p, [&](int v, float* dst) {
+    for (int u = 0; u < w; ++u) dst[u] = depth(u, v);
+  });
+  ASSERT_EQ(b.cluster_count(), a.cluster_count());
+  EXPECT_EQ(b.valid_pixels(), a.valid_pixels());
+  EXPECT_EQ(b.kept_pixels(), a.kept_pixels());
+  ASSERT_EQ(b.runs().size(), a.runs().size());
+  for (std::size_t k = 0; k < a.runs().size(); ++k) {
+    EXPECT_EQ(b.runs()[k].row, a.runs()[k].row);
+    EXPECT_EQ(b.runs()[k].begin, a.runs()[k].begin);
+    EXPECT_EQ(b.runs()[k].end, a.runs()[k].end);
+    EXPECT_EQ(b.runs()[k].label, a.runs()[k].label);
+  }
+  const Image<std::int32_t>& lazy = b.labels();
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) ASSERT_EQ(lazy(u, v), expected(u, v));
+  // The NaN promise: the same again.
+  b.label_runs<Isa>(w, h, p, [&](int v, float* dst) {
+    for (int u = 0; u < w; ++u) dst[u] = valid(depth(u, v)) ? depth(u, v) : kNaN;
+  }, InvalidDepths::kNaN);
+  ASSERT_EQ(b.cluster_count(), a.cluster_count());
+  EXPECT_EQ(b.kept_pixels(), a.kept_pixels());
+  for (std::size_t k = 0; k < a.cluster_sizes().size(); ++k) EXPECT_EQ(b.cluster_sizes()[k], a.cluster_sizes()[k]);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) ASSERT_EQ(b.labels()(u, v), expected(u, v));
+}
+
 TEST(DepthClusterer, RunsAndRowSourceFormsAgreeWithTheLabelImage) {
   std::mt19937 rng(23);
   DepthClusterer a, b;  // reused across sizes (widths shrink and grow), as a stage would
-  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   for (int trial = 0; trial < 200; ++trial) {
-    // Wider images than the flood-fill test: rows span many 8-pixel groups.
+    // Wider images than the flood-fill test: rows span many 8- and 64-pixel groups.
     const int w = 1 + static_cast<int>(rng() % 300), h = 1 + static_cast<int>(rng() % 40);
     const Image<float> depth = random_depth(rng, w, h);
     const DepthClusterParams p = random_params(rng);
-    const Image<std::int32_t> expected = a.label(depth.view(), p);
+    const Image<std::int32_t> expected = a.label(depth.view(), p, moth::SimdIsa::kScalar);
     expect_runs_describe(a, depth, expected, p, trial);
-    // Row-source form, any invalid values: the same labels, written lazily by labels().
-    b.label_runs(w, h, p, [&](int v, float* dst) {
-      for (int u = 0; u < w; ++u) dst[u] = depth(u, v);
-    });
-    ASSERT_EQ(b.cluster_count(), a.cluster_count()) << "trial " << trial;
-    EXPECT_EQ(b.valid_pixels(), a.valid_pixels());
-    EXPECT_EQ(b.kept_pixels(), a.kept_pixels());
-    ASSERT_EQ(b.runs().size(), a.runs().size());
-    const Image<std::int32_t>& lazy = b.labels();
-    for (int v = 0; v < h; ++v)
-      for (int u = 0; u < w; ++u) ASSERT_EQ(lazy(u, v), expected(u, v)) << "trial " << trial;
-    // Row-source form with the NaN promise: the same again.
-    b.label_runs(w, h, p, [&](int v, float* dst) {
-      for (int u = 0; u < w; ++u) dst[u] = valid(depth(u, v)) ? depth(u, v) : kNaN;
-    }, InvalidDepths::kNaN);
-    ASSERT_EQ(b.cluster_count(), a.cluster_count()) << "trial " << trial;
-    EXPECT_EQ(b.kept_pixels(), a.kept_pixels());
-    for (std::size_t k = 0; k < a.cluster_sizes().size(); ++k) EXPECT_EQ(b.cluster_sizes()[k], a.cluster_sizes()[k]);
-    for (int v = 0; v < h; ++v)
-      for (int u = 0; u < w; ++u) ASSERT_EQ(b.labels()(u, v), expected(u, v)) << "trial " << trial;
+    expect_row_source_forms_agree<moth::SimdIsa::kScalar>(b, a, depth, expected, p, trial);
+    if (moth::simd_isa_available(moth::SimdIsa::kAvx2))
+      expect_row_source_forms_agree<moth::SimdIsa::kAvx2>(b, a, depth, expected, p, trial);
   }
 }
 

@@ -625,31 +625,64 @@ TEST(VoxelDownsample, AddPointsMatchesAddAndChecksTheGrid) {
       x[k] = cx, y[k] = cy, z[k] = cz;
     }
     const float voxel = 0.05f + 0.3f * float(rng() % 100) / 100.0f;
-    moth::Cloud3f one_by_one, blocks;
+    moth::Cloud3f one_by_one, blocks, blocks_avx2;
     a.begin(voxel, n);
     for (std::size_t k = 0; k < n; ++k) a.add(Vector3f(x[k], y[k], z[k]));
     a.finish(one_by_one);
-    b.begin(voxel, n);
-    for (std::size_t k = 0; k < n;) {  // uneven spans, across block boundaries
-      const std::size_t m = std::min<std::size_t>(n - k, 1 + rng() % 150);
-      b.add_points(x.data() + k, y.data() + k, z.data() + k, m);
-      k += m;
+    // The exact double-precision centroids, voxels in first-seen order (the grid of the class:
+    // floor(coordinate · (1 / voxel)) in float): the fixed-point fractions are within 1e-6 m.
+    const float inv = 1.0f / voxel;
+    std::map<std::tuple<int, int, int>, std::size_t> order;
+    std::vector<Eigen::Vector3d> sums;
+    std::vector<std::size_t> counts;
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto key = std::make_tuple(int(std::floor(x[k] * inv)), int(std::floor(y[k] * inv)), int(std::floor(z[k] * inv)));
+      const auto [it, added] = order.try_emplace(key, sums.size());
+      if (added) sums.emplace_back(Eigen::Vector3d::Zero()), counts.push_back(0);
+      sums[it->second] += Eigen::Vector3d(x[k], y[k], z[k]);
+      ++counts[it->second];
     }
-    b.finish(blocks);
-    ASSERT_EQ(blocks.size(), one_by_one.size()) << "trial " << trial;
-    for (std::size_t k = 0; k < blocks.size(); ++k) {
-      EXPECT_EQ(b.points_in_voxel(k), a.points_in_voxel(k));
-      EXPECT_LE((blocks[k] - one_by_one[k]).norm(), 1e-5f);
+    ASSERT_EQ(one_by_one.size(), sums.size()) << "trial " << trial;
+    for (std::size_t k = 0; k < sums.size(); ++k) {
+      EXPECT_EQ(a.points_in_voxel(k), counts[k]);
+      EXPECT_LE((one_by_one[k].cast<double>() - sums[k] / double(counts[k])).norm(), 1e-6) << "trial " << trial;
+    }
+    const std::uint32_t spans_seed = static_cast<std::uint32_t>(rng());
+    const auto add_in_spans = [&](moth::VoxelDownsampler& d, auto add_span, moth::Cloud3f& out) {
+      std::mt19937 spans(spans_seed);
+      d.begin(voxel, n);
+      for (std::size_t k = 0; k < n;) {  // uneven spans, across block boundaries
+        const std::size_t m = std::min<std::size_t>(n - k, 1 + spans() % 150);
+        add_span(x.data() + k, y.data() + k, z.data() + k, m);
+        k += m;
+      }
+      d.finish(out);
+    };
+    add_in_spans(b, [&](const float* px, const float* py, const float* pz, std::size_t m) { b.add_points(px, py, pz, m); }, blocks);
+    // Integer sums do not depend on their order: blocks give exactly the centroids of `add`.
+    EXPECT_TRUE(blocks == one_by_one) << "trial " << trial;
+    for (std::size_t k = 0; k < blocks.size(); ++k) EXPECT_EQ(b.points_in_voxel(k), a.points_in_voxel(k));
+    if (moth::simd_isa_available(moth::SimdIsa::kAvx2)) {
+      add_in_spans(b, [&](const float* px, const float* py, const float* pz, std::size_t m) {
+        b.add_points<moth::SimdIsa::kAvx2>(px, py, pz, m);
+      }, blocks_avx2);
+      EXPECT_TRUE(blocks_avx2 == one_by_one) << "trial " << trial << ": AVX2 blocks";
     }
   }
-  std::vector<float> x(100, 1.0f), y(100, 1.0f), z(100, 1.0f);
-  z[70] = std::numeric_limits<float>::infinity();
-  b.begin(0.1f, 100);
-  EXPECT_THROW(b.add_points(x.data(), y.data(), z.data(), 100), moth::InvalidArgument);
-  z[70] = 1.0f;
-  x[3] = 2e6f;  // beyond kMaxVoxelIndex voxels of 0.1 m
-  b.begin(0.1f, 100);
-  EXPECT_THROW(b.add_points(x.data(), y.data(), z.data(), 100), moth::InvalidArgument);
+  for (const std::size_t bad : {std::size_t{3}, std::size_t{70}, std::size_t{99}}) {  // full and partial blocks
+    for (const float value : {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                              std::numeric_limits<float>::quiet_NaN(), 2e6f /* beyond kMaxVoxelIndex voxels of 0.1 m */}) {
+      std::vector<float> x(100, 1.0f), y(100, 1.0f), z(100, 1.0f);
+      z[bad] = value;
+      b.begin(0.1f, 100);
+      EXPECT_THROW(b.add_points(x.data(), y.data(), z.data(), 100), moth::InvalidArgument) << bad << " " << value;
+      if (moth::simd_isa_available(moth::SimdIsa::kAvx2)) {
+        b.begin(0.1f, 100);
+        EXPECT_THROW(b.add_points<moth::SimdIsa::kAvx2>(x.data(), y.data(), z.data(), 100), moth::InvalidArgument)
+            << bad << " " << value;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -33,6 +33,7 @@
 /// the per-pixel union–find (path halving, raster-order roots) it replaces.
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -45,6 +46,7 @@
 #include "moth/core/error.hpp"
 #include "moth/core/image_view.hpp"
 #include "moth/core/inline.hpp"
+#include "moth/core/simd.hpp"
 
 namespace moth {
 
@@ -89,11 +91,22 @@ class DepthClusterer {
   /// pixels and for pixels of clusters smaller than `min_cluster_pixels`. The returned image is
   /// owned by this clusterer and valid until the next call. Throws `InvalidArgument` for invalid
   /// `params`.
-  const Image<std::int32_t>& label(ImageView<const float> depth_m, const DepthClusterParams& params) {
-    label_runs(depth_m.width(), depth_m.height(), params, [&depth_m](int v, float* dst) {
+  /// `isa` selects the row kernels (`SimdIsa::kAvx2` where available, else the portable code;
+  /// the same labels either way).
+  const Image<std::int32_t>& label(ImageView<const float> depth_m, const DepthClusterParams& params,
+                                   SimdIsa isa = best_simd_isa()) {
+    const auto copy_row = [&depth_m](int v, float* dst) {
       const int w = depth_m.width();
       if (w > 0) std::memcpy(dst, depth_m.row(v), static_cast<std::size_t>(w) * sizeof(float));
-    });
+    };
+#ifdef MOTH_SIMD_AVX2
+    if (isa == SimdIsa::kAvx2 && simd_isa_available(SimdIsa::kAvx2)) {
+      label_runs<SimdIsa::kAvx2>(depth_m.width(), depth_m.height(), params, copy_row);
+      return labels();
+    }
+#endif
+    static_cast<void>(isa);
+    label_runs(depth_m.width(), depth_m.height(), params, copy_row);
     return labels();
   }
 
@@ -102,8 +115,9 @@ class DepthClusterer {
   /// caller can decode and filter pixels in the same pass. With `InvalidDepths::kNaN` the source
   /// promises NaN for every invalid pixel, which saves a pass per row. Fills `runs()` and the
   /// counts; the label image is written only when `labels()` is called. Throws
-  /// `InvalidArgument` for invalid `params` or a negative size.
-  template <class RowSource>
+  /// `InvalidArgument` for invalid `params` or a negative size. `Isa == SimdIsa::kAvx2` runs the
+  /// per-row marking and run extraction as AVX2 code (the caller checks `simd_isa_available`).
+  template <SimdIsa Isa = SimdIsa::kScalar, class RowSource>
   MOTH_ALWAYS_INLINE void label_runs(int width, int height, const DepthClusterParams& params, RowSource&& row_source,
                   InvalidDepths invalid = InvalidDepths::kAny) {
     params.validate();
@@ -118,8 +132,17 @@ class DepthClusterer {
     for (int v = 0; v < height; ++v) {
       row_source(v, cur);
       const std::size_t first = runs_.size();
+#ifdef MOTH_SIMD_AVX2
+      if constexpr (Isa == SimdIsa::kAvx2) {
+        runs_of_row_avx2(cur, v, w, params, invalid != InvalidDepths::kNaN);
+      } else {
+        flag_row(cur, w, params, invalid != InvalidDepths::kNaN);
+        extract_runs(v, w);
+      }
+#else
       flag_row(cur, w, params, invalid != InvalidDepths::kNaN);
       extract_runs(v, w);
+#endif
       if (v > 0) unite_rows(cur, prev, first, runs_.size(), prev_first, prev_last, params);
       prev_first = first;
       prev_last = runs_.size();
@@ -171,11 +194,18 @@ class DepthClusterer {
   void prepare(int width, int height) {
     const std::size_t w = static_cast<std::size_t>(width);
     constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-    if (row_a_.size() < w + 2) {
-      row_a_.assign(w + 2, kNaN);
-      row_b_.assign(w + 2, kNaN);
+    // NaN, the row, then NaN up to 16 past it: the AVX2 kernel reads eight at a time.
+    if (row_a_.size() < w + 17) {
+      row_a_.assign(w + 17, kNaN);
+      row_b_.assign(w + 17, kNaN);
     }
-    row_a_[w + 1] = row_b_[w + 1] = kNaN;  // the NaN after the row (at [0] it is never overwritten)
+    // The NaN after the row (at [0] it is never overwritten); a wider earlier image left values.
+    std::fill(row_a_.begin() + static_cast<std::ptrdiff_t>(w + 1), row_a_.end(), kNaN);
+    std::fill(row_b_.begin() + static_cast<std::ptrdiff_t>(w + 1), row_b_.end(), kNaN);
+    if (valid_words_.size() < w / 64 + 2) {
+      valid_words_.assign(w / 64 + 2, 0);
+      join_words_.assign(w / 64 + 2, 0);
+    }
     // + 8: flags are read eight at a time; the padding stays zero.
     if (flags_.size() < w + 8) {
       flags_.assign(w + 8, 0);
@@ -232,6 +262,61 @@ class DepthClusterer {
       }
     }
   }
+
+#ifdef MOTH_SIMD_AVX2
+  // Steps 1 and 2 for one row with AVX2: eight pixels at a time, the valid pixels and the joins
+  // to the left neighbour become bit words (bit u of the row), from which run starts
+  // (valid, not joined left) and ends (valid, not joined right) follow with word operations;
+  // the k-th start and the k-th end of a row belong to its k-th run. The same comparisons as
+  // `flag_row` and `joins` (min/max as `a < b ? a : b`), so the same runs.
+  MOTH_TARGET_AVX2 void runs_of_row_avx2(float* d, int v, std::size_t w, const DepthClusterParams& params,
+                                         bool sanitise) {
+    const __m256 nan = _mm256_set1_ps(std::numeric_limits<float>::quiet_NaN());
+    if (sanitise) {  // own pass: the join loop reads d[u − 1], which an in-place pass just wrote
+      const __m256 zero = _mm256_setzero_ps(), inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+      for (std::size_t u = 0; u < w; u += 8) {  // the padding past w is NaN and stays NaN
+        const __m256 x = _mm256_loadu_ps(d + u);
+        const __m256 ok = _mm256_and_ps(_mm256_cmp_ps(x, zero, _CMP_GT_OQ), _mm256_cmp_ps(x, inf, _CMP_LT_OQ));
+        _mm256_storeu_ps(d + u, _mm256_blendv_ps(nan, x, ok));
+      }
+    }
+    const __m256 max_jump = _mm256_set1_ps(params.max_jump), rel = _mm256_set1_ps(params.relative_jump);
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    const std::size_t words = (w + 63) / 64;
+    std::uint64_t* valid = valid_words_.data();
+    std::uint64_t* join = join_words_.data();
+    std::uint64_t any = 0;
+    for (std::size_t i = 0; i < words; ++i) {
+      std::uint64_t vw = 0, jw = 0;
+      const std::size_t u_end = std::min(w, 64 * i + 64);
+      for (std::size_t u = 64 * i; u < u_end; u += 8) {
+        const __m256 a = _mm256_loadu_ps(d + u), b = _mm256_loadu_ps(d + u - 1);
+        const __m256 jump = _mm256_max_ps(_mm256_mul_ps(rel, _mm256_min_ps(a, b)), max_jump);
+        const __m256 joined = _mm256_cmp_ps(_mm256_and_ps(_mm256_sub_ps(a, b), abs_mask), jump, _CMP_LE_OQ);
+        const unsigned shift = static_cast<unsigned>(u - 64 * i);
+        vw |= static_cast<std::uint64_t>(_mm256_movemask_ps(_mm256_cmp_ps(a, a, _CMP_ORD_Q))) << shift;
+        jw |= static_cast<std::uint64_t>(_mm256_movemask_ps(joined)) << shift;
+      }
+      valid[i] = vw, join[i] = jw;
+      any |= vw;
+    }
+    if (any == 0) return;  // no valid pixel (lanes past w read the NaN padding: no bits)
+    join[words] = 0;
+    const std::size_t first = runs_.size();
+    std::size_t ended = first;
+    for (std::size_t i = 0; i < words; ++i) {
+      const std::uint64_t vw = valid[i], jw = join[i];
+      std::uint64_t starts = vw & ~jw;
+      std::uint64_t ends = vw & ~((jw >> 1) | (join[i + 1] << 63));  // not joined to u + 1
+      const auto base = static_cast<std::int32_t>(64 * i);
+      for (; starts != 0; starts &= starts - 1) {
+        parent_.push_back(static_cast<std::int32_t>(runs_.size()));
+        runs_.push_back(DepthRun{v, base + std::countr_zero(starts), 0, 0});
+      }
+      for (; ends != 0; ends &= ends - 1) runs_[ended++].end = base + std::countr_zero(ends) + 1;
+    }
+  }
+#endif
 
   // Whether pixel u of the current row `d` joins pixel u + shift of the previous row `p` for
   // some u in [lo, hi). Scalar with an early exit: the first pixel usually joins.
@@ -354,6 +439,8 @@ class DepthClusterer {
   std::vector<float> row_a_, row_b_;             // NaN, the current / previous row (m, invalid = NaN), NaN
   std::vector<std::int32_t> flags_;              // per pixel of the row: kStart | kEnd
   std::vector<std::int32_t> join_;               // per pixel of the row: joined to u − 1
+  std::vector<std::uint64_t> valid_words_;       // AVX2 kernel, per 64 pixels of the row: bit = valid
+  std::vector<std::uint64_t> join_words_;        // ... bit = joined to u − 1
   std::size_t valid_ = 0;
   std::size_t kept_ = 0;
 };

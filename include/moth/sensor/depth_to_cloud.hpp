@@ -42,6 +42,7 @@
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 #include <type_traits>
@@ -177,7 +178,7 @@ class DepthToCloud {
       return;
     }
 #endif
-    convert_impl(depth, T_world_sensor, out);
+    convert_impl<SimdIsa::kScalar>(depth, T_world_sensor, out);
   }
 
   /// Converts one frame into a new `DepthCloud` (allocates; prefer `convert` with a reused
@@ -196,11 +197,12 @@ class DepthToCloud {
   // the compiler vectorises them eight floats wide here (and four wide in the baseline copy).
   template <class T>
   MOTH_TARGET_AVX2 void convert_avx2(ImageView<const T> depth, const Rigid3d& T_world_sensor, DepthCloud& out) {
-    convert_impl(depth, T_world_sensor, out);
+    convert_impl<SimdIsa::kAvx2>(depth, T_world_sensor, out);
   }
 #endif
 
-  template <class T>
+  // Isa = kAvx2 only from convert_avx2: the downsampler's AVX2 block kernel.
+  template <SimdIsa Isa, class T>
   MOTH_ALWAYS_INLINE void convert_impl(ImageView<const T> depth, const Rigid3d& T_world_sensor, DepthCloud& out) {
     if (depth.width() != w_ || depth.height() != h_) {
       raise_invalid("DepthToCloud: depth image is ", depth.width(), "x", depth.height(), " but the camera is ", w_,
@@ -210,7 +212,7 @@ class DepthToCloud {
     constexpr bool kIsFloat = std::is_same_v<T, float>;
     const float scale = static_cast<float>(kIsFloat ? p_.float_scale : p_.depth_scale);
     // Pass 1: decode (+ clustering, fed row by row as the rows are decoded).
-    const Counts c = p_.cluster ? decode_and_cluster(depth, scale) : decode(depth, scale);
+    const Counts c = p_.cluster ? decode_and_cluster<Isa>(depth, scale) : decode<Isa>(depth, scale);
     const long long valid = static_cast<long long>(pixel_count()) - c.invalid;
     if (valid >= 100 && 2 * c.huge > valid) unit_mismatch(depth, scale, kIsFloat, c.huge, valid);
 
@@ -246,9 +248,9 @@ class DepthToCloud {
         const std::size_t m = count - k0 < kBlock ? count - k0 : kBlock;
         // Local blocks: the compiler sees they alias nothing, so the kernel vectorises.
         float wx[kBlock], wy[kBlock], wz[kBlock];
-        world_points(values + begin + k0, value_scale, i0 + k0, m, x, wx, wy, wz);
+        world_points<Isa>(values + begin + k0, value_scale, i0 + k0, m, x, wx, wy, wz);
         if (downsample) {
-          downsampler_.add_points(wx, wy, wz, m);
+          downsampler_.template add_points<Isa>(wx, wy, wz, m);
         } else {
           Eigen::Vector3f* dst = out.points.data() + n;
           for (std::size_t k = 0; k < m; ++k) dst[k] = Eigen::Vector3f(wx[k], wy[k], wz[k]);
@@ -326,17 +328,18 @@ class DepthToCloud {
           r20(R(2, 0)), r21(R(2, 1)), r22(R(2, 2)), tx(t.x()), ty(t.y()), tz(t.z()) {}
   };
 
-  // One row of pass 1: dst = decoded value where the pixel is valid, in range and has a ray,
+  // n pixels of a row in pass 1: dst = decoded value where the pixel is valid, in range and has a ray,
   // else NaN; adds to the counts. Branch-free per pixel; the scale (uint16 vs float) is hoisted
   // by the caller, and the ray test is dropped for rows where every pixel has a ray.
   template <bool kAllRays, class T>
-  MOTH_ALWAYS_INLINE void decode_row(const T* src, const std::uint8_t* has, float* dst, float scale, Counts& c) const {
+  MOTH_ALWAYS_INLINE void decode_span(const T* src, const std::uint8_t* has, float* dst, int n, float scale,
+                                      Counts& c) const {
     const float lo = p_.min_depth, hi = p_.max_depth, huge = 10.0f * p_.max_depth;
     constexpr float kMaxFloat = std::numeric_limits<float>::max();
     constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
     // Nested counts (kept ⊂ in range ⊂ valid): the other classes are differences.
     int n_valid = 0, n_in_range = 0, n_keep = 0, n_huge = 0;
-    for (int u = 0; u < w_; ++u) {
+    for (int u = 0; u < n; ++u) {
       // Bitwise & on the comparisons (not &&) keeps the loop free of data-dependent branches,
       // which noisy depth images would mispredict.
       const float d = static_cast<float>(src[u]) * scale;
@@ -350,50 +353,120 @@ class DepthToCloud {
       n_huge += valid & int(d > huge);
       dst[u] = keep ? d : kNaN;
     }
-    c.invalid += w_ - n_valid, c.out_of_range += n_valid - n_in_range, c.no_ray += n_in_range - n_keep;
+    c.invalid += n - n_valid, c.out_of_range += n_valid - n_in_range, c.no_ray += n_in_range - n_keep;
     c.huge += n_huge;
   }
-  template <class T>
+#ifdef MOTH_SIMD_AVX2
+  MOTH_TARGET_AVX2 static long long total(__m256i x) {
+    alignas(32) std::int32_t lanes[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), x);
+    long long sum = 0;
+    for (const std::int32_t l : lanes) sum += l;
+    return sum;
+  }
+  // `decode_row` with AVX2 intrinsics for whole vectors of eight, then the portable loop for the
+  // rest of the row: the same comparisons on the same values, so the same output and counts.
+  template <bool kAllRays, class T>
+  MOTH_TARGET_AVX2 void decode_row_avx2(const T* src, const std::uint8_t* has, float* dst, float scale, Counts& c) const {
+    const __m256 sc = _mm256_set1_ps(scale), lo = _mm256_set1_ps(p_.min_depth), hi = _mm256_set1_ps(p_.max_depth);
+    const __m256 huge = _mm256_set1_ps(10.0f * p_.max_depth), zero = _mm256_setzero_ps();
+    const __m256 max_float = _mm256_set1_ps(std::numeric_limits<float>::max());
+    const __m256 nan = _mm256_set1_ps(std::numeric_limits<float>::quiet_NaN());
+    // Per-lane counts, as 0 − (number of all-ones masks).
+    __m256i n_valid = _mm256_setzero_si256(), n_in_range = n_valid, n_keep = n_valid, n_huge = n_valid;
+    const std::size_t w = static_cast<std::size_t>(w_);
+    std::size_t u = 0;
+    for (; u + 8 <= w; u += 8) {
+      __m256 raw;
+      if constexpr (std::is_same_v<T, float>) {
+        raw = _mm256_loadu_ps(src + u);
+      } else {
+        raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src + u))));
+      }
+      const __m256 d = _mm256_mul_ps(raw, sc);
+      const __m256 valid = _mm256_and_ps(_mm256_cmp_ps(d, zero, _CMP_GT_OQ), _mm256_cmp_ps(d, max_float, _CMP_LE_OQ));
+      const __m256 in_range =
+          _mm256_and_ps(valid, _mm256_and_ps(_mm256_cmp_ps(d, lo, _CMP_GE_OQ), _mm256_cmp_ps(d, hi, _CMP_LE_OQ)));
+      __m256 keep = in_range;
+      if constexpr (!kAllRays) {
+        std::uint64_t bytes;
+        std::memcpy(&bytes, has + u, sizeof(bytes));
+        const __m256i h = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(bytes)));
+        keep = _mm256_and_ps(keep, _mm256_castsi256_ps(_mm256_cmpgt_epi32(h, _mm256_setzero_si256())));
+      }
+      n_valid = _mm256_sub_epi32(n_valid, _mm256_castps_si256(valid));
+      n_in_range = _mm256_sub_epi32(n_in_range, _mm256_castps_si256(in_range));
+      n_keep = _mm256_sub_epi32(n_keep, _mm256_castps_si256(keep));
+      n_huge = _mm256_sub_epi32(n_huge, _mm256_castps_si256(_mm256_and_ps(valid, _mm256_cmp_ps(d, huge, _CMP_GT_OQ))));
+      _mm256_storeu_ps(dst + u, _mm256_blendv_ps(nan, d, keep));
+    }
+    const long long nv = total(n_valid), nr = total(n_in_range), nk = total(n_keep);
+    c.invalid += static_cast<long long>(u) - nv, c.out_of_range += nv - nr, c.no_ray += nr - nk;
+    c.huge += total(n_huge);
+    if (u < w) {  // the rest: the portable loop on a sub-row
+      decode_span<kAllRays>(src + u, kAllRays ? nullptr : has + u, dst + u, static_cast<int>(w - u), scale, c);
+    }
+  }
+#endif
+
+  template <SimdIsa Isa, class T>
   MOTH_ALWAYS_INLINE void decode_row(int v, const T* src, float* dst, float scale, Counts& c) const {
     const std::size_t base = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_);
+#ifdef MOTH_SIMD_AVX2
+    if constexpr (Isa == SimdIsa::kAvx2) {
+      if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0) {
+        decode_row_avx2<true>(src, nullptr, dst, scale, c);
+      } else {
+        decode_row_avx2<false>(src, has_dir_.data() + base, dst, scale, c);
+      }
+      return;
+    }
+#endif
     if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0) {
-      decode_row<true>(src, nullptr, dst, scale, c);
+      decode_span<true>(src, nullptr, dst, w_, scale, c);
     } else {
-      decode_row<false>(src, has_dir_.data() + base, dst, scale, c);
+      decode_span<false>(src, has_dir_.data() + base, dst, w_, scale, c);
     }
   }
 
   // Pass 1 without clustering: metres_ = the decoded, filtered image.
-  template <class T>
+  template <SimdIsa Isa, class T>
   MOTH_ALWAYS_INLINE Counts decode(ImageView<const T> depth, float scale) {
     Counts c;
     for (int v = 0; v < h_; ++v) {
-      decode_row(v, depth.row(v), metres_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(w_), scale, c);
+      decode_row<Isa>(v, depth.row(v), metres_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(w_), scale, c);
     }
     return c;
   }
 
   // Pass 1 with clustering: each row is decoded into the clusterer's row buffer as it consumes
   // it (one pass over the image; no decoded image is stored).
-  template <class T>
+  template <SimdIsa Isa, class T>
   MOTH_ALWAYS_INLINE Counts decode_and_cluster(ImageView<const T> depth, float scale) {
     Counts c;
-    clusterer_.label_runs(w_, h_, p_.clustering, [&](int v, float* dst) MOTH_LAMBDA_ALWAYS_INLINE { decode_row(v, depth.row(v), dst, scale, c); },
-                          InvalidDepths::kNaN);
+    clusterer_.template label_runs<Isa>(
+        w_, h_, p_.clustering,
+        [&](int v, float* dst) MOTH_LAMBDA_ALWAYS_INLINE { decode_row<Isa>(v, depth.row(v), dst, scale, c); },
+        InvalidDepths::kNaN);
     return c;
   }
 
   // Pass 2 kernel: (ox, oy, oz)[0, count) = world-frame points of pixels i0 .. i0 + count − 1
-  // of one row with values `values[k] · scale` (structure of arrays, so the loop vectorises).
-  template <class V>
+  // of one row with values `values[k] · scale` (structure of arrays, so the loop vectorises;
+  // with AVX2 intrinsics for whole vectors of eight, the same operations in the same order).
+  template <SimdIsa Isa, class V>
   MOTH_ALWAYS_INLINE void world_points(const V* values, float scale, std::size_t i0, std::size_t count,
                                            const Transform& x, float* ox, float* oy, float* oz) const {
+    std::size_t k = 0;
+#ifdef MOTH_SIMD_AVX2
+    if constexpr (Isa == SimdIsa::kAvx2) k = world_points_avx2(values, scale, i0, count, x, ox, oy, oz);
+#endif
     const float* dx = dx_.data() + i0;
     const float* dy = dy_.data() + i0;
     const float* dz = dz_.data() + i0;
     const float r00 = x.r00, r01 = x.r01, r02 = x.r02, r10 = x.r10, r11 = x.r11, r12 = x.r12;
     const float r20 = x.r20, r21 = x.r21, r22 = x.r22, tx = x.tx, ty = x.ty, tz = x.tz;
-    for (std::size_t k = 0; k < count; ++k) {
+    for (; k < count; ++k) {
       const float d = static_cast<float>(values[k]) * scale;
       const float sx = dx[k] * d, sy = dy[k] * d, sz = dz[k] * d;
       ox[k] = r00 * sx + r01 * sy + r02 * sz + tx;
@@ -401,6 +474,42 @@ class DepthToCloud {
       oz[k] = r20 * sx + r21 * sy + r22 * sz + tz;
     }
   }
+#ifdef MOTH_SIMD_AVX2
+  // `world_points` for the first count − count % 8 pixels; returns how many it did.
+  template <class V>
+  MOTH_TARGET_AVX2 std::size_t world_points_avx2(const V* values, float scale, std::size_t i0, std::size_t count,
+                                                 const Transform& x, float* ox, float* oy, float* oz) const {
+    const float* dx = dx_.data() + i0;
+    const float* dy = dy_.data() + i0;
+    const float* dz = dz_.data() + i0;
+    const __m256 r00 = _mm256_set1_ps(x.r00), r01 = _mm256_set1_ps(x.r01), r02 = _mm256_set1_ps(x.r02);
+    const __m256 r10 = _mm256_set1_ps(x.r10), r11 = _mm256_set1_ps(x.r11), r12 = _mm256_set1_ps(x.r12);
+    const __m256 r20 = _mm256_set1_ps(x.r20), r21 = _mm256_set1_ps(x.r21), r22 = _mm256_set1_ps(x.r22);
+    const __m256 tx = _mm256_set1_ps(x.tx), ty = _mm256_set1_ps(x.ty), tz = _mm256_set1_ps(x.tz);
+    const __m256 sc = _mm256_set1_ps(scale);
+    std::size_t k = 0;
+    for (; k + 8 <= count; k += 8) {
+      __m256 raw;
+      if constexpr (std::is_same_v<V, float>) {
+        raw = _mm256_loadu_ps(values + k);
+      } else {
+        raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(values + k))));
+      }
+      const __m256 d = _mm256_mul_ps(raw, sc);
+      const __m256 sx = _mm256_mul_ps(_mm256_loadu_ps(dx + k), d);
+      const __m256 sy = _mm256_mul_ps(_mm256_loadu_ps(dy + k), d);
+      const __m256 sz = _mm256_mul_ps(_mm256_loadu_ps(dz + k), d);
+      // ((r0 · sx + r1 · sy) + r2 · sz) + t, as the scalar expression associates.
+      const __m256 wx = _mm256_add_ps(_mm256_mul_ps(r00, sx), _mm256_mul_ps(r01, sy));
+      const __m256 wy = _mm256_add_ps(_mm256_mul_ps(r10, sx), _mm256_mul_ps(r11, sy));
+      const __m256 wz = _mm256_add_ps(_mm256_mul_ps(r20, sx), _mm256_mul_ps(r21, sy));
+      _mm256_storeu_ps(ox + k, _mm256_add_ps(_mm256_add_ps(wx, _mm256_mul_ps(r02, sz)), tx));
+      _mm256_storeu_ps(oy + k, _mm256_add_ps(_mm256_add_ps(wy, _mm256_mul_ps(r12, sz)), ty));
+      _mm256_storeu_ps(oz + k, _mm256_add_ps(_mm256_add_ps(wz, _mm256_mul_ps(r22, sz)), tz));
+    }
+    return k;
+  }
+#endif
 
   template <class T>
   [[noreturn, gnu::cold]] void unit_mismatch(ImageView<const T> depth, float scale, bool is_float, long long huge,

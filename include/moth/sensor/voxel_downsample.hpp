@@ -18,16 +18,19 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "moth/core/assert.hpp"
 #include "moth/core/error.hpp"
 #include "moth/core/inline.hpp"
 #include "moth/core/point_cloud.hpp"
+#include "moth/core/simd.hpp"
 
 namespace moth {
 
@@ -60,53 +63,62 @@ class VoxelDownsampler {
     inv_ = 1.0f / voxel_size;
     acc_.clear();
     added_ = 0;
-    last_key_ = kEmpty;
-    last_acc_ = 0;
+    cache_.fill(CacheEntry{kEmpty, 0});
     prepare_table(expected_points);
   }
   /// Adds one point (metres). Throws `InvalidArgument` for a non-finite point or one beyond
   /// `kMaxVoxelIndex` voxels from the origin.
-  [[gnu::always_inline]] void add(const Eigen::Vector3f& p) {
+  MOTH_ALWAYS_INLINE void add(const Eigen::Vector3f& p) {
     const float sx = p.x() * inv_, sy = p.y() * inv_, sz = p.z() * inv_;
-    constexpr float kLim = static_cast<float>(kMaxVoxelIndex);
-    if (!(std::abs(sx) < kLim && std::abs(sy) < kLim && std::abs(sz) < kLim)) out_of_grid(added_, p, voxel_);
-    const std::uint64_t key = pack(floor_int(sx), floor_int(sy), floor_int(sz));
-    // Consecutive points (neighbouring pixels of a depth image) usually share a voxel.
-    if (key != last_key_) {
-      last_key_ = key;
-      last_acc_ = find_or_insert(key);
-    }
-    Accumulator& a = acc_[last_acc_];
-    a.x += p.x(), a.y += p.y(), a.z += p.z();
+    if (!(in_grid(sx) && in_grid(sy) && in_grid(sz))) out_of_grid(added_, p, voxel_);
+    const std::int32_t qx = floor_int32(sx), qy = floor_int32(sy), qz = floor_int32(sz);
+    Accumulator& a = acc_[acc_index(qx, qy, qz)];
+    a.fx += fraction(sx, qx), a.fy += fraction(sy, qy), a.fz += fraction(sz, qz);
     ++a.n;
     ++added_;
   }
   /// Adds `n` points given as coordinate arrays (metres; point k = (`x[k]`, `y[k]`, `z[k]`)),
-  /// the same as `add` on each in order but in blocks the compiler vectorises: voxel keys and
-  /// the grid check per block, then each stretch of consecutive points in one voxel is summed
-  /// in registers and added to its voxel once. Only the summation order differs from `add`
-  /// (see the file comment). Throws `InvalidArgument` for a non-finite point or one beyond
+  /// the same as `add` on each in order (the same centroids, bit for bit) but in blocks of
+  /// `kBlock`: voxel indices, fractions and their prefix sums per block in loops without
+  /// branches (AVX2 intrinsics for `Isa == SimdIsa::kAvx2`, which the caller must have checked
+  /// with `simd_isa_available`), then one accumulator update per stretch of consecutive points
+  /// in one voxel. Throws `InvalidArgument` for a non-finite point or one beyond
   /// `kMaxVoxelIndex` voxels from the origin; the points before it in its block of `kBlock`
   /// are then not added.
+  template <SimdIsa Isa = SimdIsa::kScalar>
   MOTH_ALWAYS_INLINE void add_points(const float* x, const float* y, const float* z, std::size_t n) {
     for (std::size_t k = 0; k < n; k += kBlock) {
       const std::size_t m = n - k < kBlock ? n - k : kBlock;
-      add_block(x + k, y + k, z + k, m);
+#ifdef MOTH_SIMD_AVX2
+      if constexpr (Isa == SimdIsa::kAvx2) {
+        block_avx2(x + k, y + k, z + k, m);
+      } else {
+        block_scalar(x + k, y + k, z + k, m);
+      }
+#else
+      block_scalar(x + k, y + k, z + k, m);
+#endif
+      add_stretches(m);
     }
   }
 
   /// Replaces `out` with the centroids of the voxels added since `begin`, in first-seen order.
   void finish(Cloud3f& out) {
     out.resize(acc_.size());
+    const double voxel = 1.0 / static_cast<double>(inv_);  // s = x · inv_, so x = s / inv_
+    constexpr double kUnit = 1.0 / kFractionOne;
     for (std::size_t k = 0; k < acc_.size(); ++k) {
       const Accumulator& a = acc_[k];
-      const double inv_n = 1.0 / static_cast<double>(a.n);
-      out[k] = Eigen::Vector3f(static_cast<float>(a.x * inv_n), static_cast<float>(a.y * inv_n),
-                               static_cast<float>(a.z * inv_n));
+      const double inv_n = kUnit / static_cast<double>(a.n);
+      const auto q = [&a](int shift) {
+        return static_cast<double>(static_cast<std::int64_t>((a.key >> shift) & kKeyMask) - kKeyOffset);
+      };
+      out[k] = Eigen::Vector3f(static_cast<float>((q(42) + static_cast<double>(a.fx) * inv_n) * voxel),
+                               static_cast<float>((q(21) + static_cast<double>(a.fy) * inv_n) * voxel),
+                               static_cast<float>((q(0) + static_cast<double>(a.fz) * inv_n) * voxel));
       keys_[a.slot] = kEmpty;  // leave the table empty for the next call, touching only used slots
     }
     last_voxels_ = acc_.size();
-    last_key_ = kEmpty;
   }
 
   /// Number of input points that fell into each output voxel in the last call, in output order.
@@ -116,81 +128,177 @@ class VoxelDownsampler {
 
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  static constexpr std::int64_t kKeyOffset = std::int64_t{1} << 20;
+  static constexpr std::uint64_t kKeyMask = (std::uint64_t{1} << 21) - 1;
+  // A point's position in its voxel, s − floor(s) ∈ [0, 1] in voxel units (s = coordinate /
+  // voxel), is summed in fixed point with 23 fraction bits: exact for |s| ≥ 1, where s − floor(s)
+  // is a multiple of 2^-23, and within 2^-23 voxel below. Integer sums do not depend on the
+  // summation order, so every path (per point, scalar blocks, AVX2 blocks) gives the same sums.
+  static constexpr float kFractionOne = 8388608.0f;  // 2^23
+  // Index slot of the cached accumulator per q: unique within any 8 × 8 × 8 voxels.
+  static constexpr std::size_t kCacheSize = 512;
+  static constexpr std::int32_t kNoVoxel = std::numeric_limits<std::int32_t>::min();  // |q| < 2^20
 
-  // floor() in 32 bits for |s| < 2^20 (vectorises; equals floor_int there).
+  [[nodiscard]] static bool in_grid(float s) noexcept {
+    return std::abs(s) < static_cast<float>(kMaxVoxelIndex);  // false for NaN and ±inf
+  }
+  // floor() in 32 bits for |s| < 2^20 (vectorises).
   [[nodiscard]] static std::int32_t floor_int32(float s) noexcept {
     const auto q = static_cast<std::int32_t>(s);
     return q - static_cast<std::int32_t>(s < static_cast<float>(q));
   }
-
-  // Adds the sums of `count` consecutive points of voxel `key` to its accumulator.
-  void flush(std::uint64_t key, double sx, double sy, double sz, std::size_t count) {
-    if (key != last_key_) {
-      last_key_ = key;
-      last_acc_ = find_or_insert(key);
-    }
-    Accumulator& a = acc_[last_acc_];
-    a.x += sx, a.y += sy, a.z += sz;
-    a.n += static_cast<std::int64_t>(count);
-  }
-
-  // `add_points` for 1 ≤ m ≤ kBlock points.
-  MOTH_ALWAYS_INLINE void add_block(const float* x, const float* y, const float* z, std::size_t m) {
-    constexpr float kLim = static_cast<float>(kMaxVoxelIndex);
-    const float inv = inv_;
-    // The grid check first, so that the key loop only ever casts in-range values (the cast is
-    // undefined for the others). Both loops are branch-free and vectorise.
-    int bad = 0;
-    for (std::size_t k = 0; k < m; ++k) {
-      const float sx = x[k] * inv, sy = y[k] * inv, sz = z[k] * inv;
-      bad |= int(!(std::abs(sx) < kLim)) | int(!(std::abs(sy) < kLim)) | int(!(std::abs(sz) < kLim));
-    }
-    if (bad != 0) {
-      for (std::size_t k = 0; k < m; ++k) {
-        const float sx = x[k] * inv, sy = y[k] * inv, sz = z[k] * inv;
-        if (!(std::abs(sx) < kLim && std::abs(sy) < kLim && std::abs(sz) < kLim))
-          out_of_grid(added_ + k, Eigen::Vector3f(x[k], y[k], z[k]), voxel_);
-      }
-    }
-    std::int32_t qx[kBlock], qy[kBlock], qz[kBlock];
-    for (std::size_t k = 0; k < m; ++k) {
-      qx[k] = floor_int32(x[k] * inv), qy[k] = floor_int32(y[k] * inv), qz[k] = floor_int32(z[k] * inv);
-    }
-    // Consecutive points of one voxel are summed in registers; the voxel's accumulator is
-    // updated once per stretch, when the key changes.
-    std::uint64_t key = pack(qx[0], qy[0], qz[0]);
-    double sx = 0.0, sy = 0.0, sz = 0.0;
-    std::size_t first = 0;
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::uint64_t kk = pack(qx[k], qy[k], qz[k]);
-      if (kk != key) {
-        flush(key, sx, sy, sz, k - first);
-        key = kk, first = k;
-        sx = sy = sz = 0.0;
-      }
-      sx += static_cast<double>(x[k]), sy += static_cast<double>(y[k]), sz += static_cast<double>(z[k]);
-    }
-    flush(key, sx, sy, sz, m - first);
-    added_ += m;
+  // (s − q) · 2^23, truncated; q = floor(s). Exact in float: s − q by Sterbenz for |s| ≥ 1, the
+  // scaling by a power of two.
+  [[nodiscard]] static std::uint32_t fraction(float s, std::int32_t q) noexcept {
+    return static_cast<std::uint32_t>(static_cast<std::int32_t>((s - static_cast<float>(q)) * kFractionOne));
   }
 
   struct Accumulator {
-    double x, y, z;  // sums, metres
+    std::int64_t fx, fy, fz;  // sums of fraction(), 2^-23 voxel units
     std::int64_t n;
     std::uint64_t key;
     std::uint64_t slot;
   };
+  struct CacheEntry {
+    std::uint64_t key;
+    std::uint32_t acc;
+  };
 
-  // floor() for |s| < 2^20 without SSE4.1's roundss: truncate, then step down for negatives.
-  [[nodiscard]] static std::int64_t floor_int(float s) noexcept {
-    const auto q = static_cast<std::int64_t>(s);
-    return q - static_cast<std::int64_t>(s < static_cast<float>(q));
-  }
-  [[nodiscard]] static std::uint64_t pack(std::int64_t qx, std::int64_t qy, std::int64_t qz) noexcept {
-    constexpr std::int64_t kOff = std::int64_t{1} << 20;
-    const auto f = [](std::int64_t q) { return static_cast<std::uint64_t>(q + kOff); };
+  [[nodiscard]] static std::uint64_t pack(std::int32_t qx, std::int32_t qy, std::int32_t qz) noexcept {
+    const auto f = [](std::int32_t q) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(q) + kKeyOffset); };
     return (f(qx) << 42) | (f(qy) << 21) | f(qz);  // bit 63 stays clear, so never kEmpty
   }
+  // Index into acc_ of voxel (qx, qy, qz): from the direct-mapped cache of recently used voxels
+  // (neighbouring points hit it), else from the hash table.
+  MOTH_ALWAYS_INLINE std::size_t acc_index(std::int32_t qx, std::int32_t qy, std::int32_t qz) {
+    const std::uint64_t key = pack(qx, qy, qz);
+    CacheEntry& c = cache_[static_cast<std::size_t>((qx & 7) | ((qy & 7) << 3) | ((qz & 7) << 6))];
+    if (c.key != key) {
+      c.key = key;
+      c.acc = static_cast<std::uint32_t>(find_or_insert(key));
+    }
+    return c.acc;
+  }
+
+  // Block scratch of `add_points` (m ≤ kBlock points): q_[c][kPad + k] = floor(s) of point k's
+  // coordinate c, q_[c][kPad − 1] = kNoVoxel; e_[c][k] = sum of fraction() of points [0, k);
+  // starts_ bit k = point k starts a stretch (differs in voxel from point k − 1; bit 0 is set).
+  static constexpr std::size_t kPad = 8;
+
+  // The grid check first, so that the key loop only ever casts in-range values (the cast is
+  // undefined for the others).
+  void check_block(const float* x, const float* y, const float* z, std::size_t m) const {
+    for (std::size_t k = 0; k < m; ++k) {
+      const float sx = x[k] * inv_, sy = y[k] * inv_, sz = z[k] * inv_;
+      if (!(in_grid(sx) && in_grid(sy) && in_grid(sz))) out_of_grid(added_ + k, Eigen::Vector3f(x[k], y[k], z[k]), voxel_);
+    }
+  }
+  MOTH_ALWAYS_INLINE void block_scalar(const float* x, const float* y, const float* z, std::size_t m) {
+    const float inv = inv_;
+    int bad = 0;  // branch-free, vectorises
+    for (std::size_t k = 0; k < m; ++k)
+      bad |= int(!in_grid(x[k] * inv)) | int(!in_grid(y[k] * inv)) | int(!in_grid(z[k] * inv));
+    if (bad != 0) check_block(x, y, z, m);
+    const float* in[3] = {x, y, z};
+    for (int c = 0; c < 3; ++c) {
+      q_[c][kPad - 1] = kNoVoxel;
+      std::int32_t* q = q_[c] + kPad;
+      std::uint32_t* e = e_[c];
+      const float* v = in[c];
+      std::uint32_t sum = 0;
+      e[0] = 0;
+      for (std::size_t k = 0; k < m; ++k) {
+        const float s = v[k] * inv;
+        q[k] = floor_int32(s);
+        sum += fraction(s, q[k]);
+        e[k + 1] = sum;
+      }
+    }
+    std::uint64_t starts = 0;
+    const std::int32_t *qx = q_[0] + kPad, *qy = q_[1] + kPad, *qz = q_[2] + kPad;
+    for (std::size_t k = 0; k < m; ++k)
+      starts |= std::uint64_t((qx[k] != qx[k - 1]) | (qy[k] != qy[k - 1]) | (qz[k] != qz[k - 1])) << k;
+    starts_ = starts;
+  }
+#ifdef MOTH_SIMD_AVX2
+  // One coordinate of eight points of `block_avx2`: s = coordinate · inv (lanes past the block
+  // are 0), stores q = floor(s) at `q` and the inclusive prefix sums of the fractions (plus
+  // `carry`, the sum of the earlier vectors, broadcast) at `e`; `absmax` collects the largest
+  // |s| as bits (NaN above +inf), `same` the lanes whose q equals the previous point's.
+  struct Avx2Coord {
+    __m256i carry, last_q, absmax;
+  };
+  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE static void coord_avx2(__m256 s, Avx2Coord& c, __m256i& same, std::int32_t* q_out,
+                                                            std::uint32_t* e_out) {
+    const __m256i rotate = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);
+    const __m256i last = _mm256_set1_epi32(7);
+    c.absmax = _mm256_max_epi32(c.absmax, _mm256_and_si256(_mm256_castps_si256(s), _mm256_set1_epi32(0x7fffffff)));
+    const __m256 fl = _mm256_floor_ps(s);
+    const __m256i q = _mm256_cvttps_epi32(fl);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(q_out), q);
+    // The previous point's q: this vector rotated by one lane, lane 0 from the last vector.
+    same = _mm256_and_si256(same, _mm256_cmpeq_epi32(q, _mm256_blend_epi32(_mm256_permutevar8x32_epi32(q, rotate), c.last_q, 0x01)));
+    c.last_q = _mm256_permutevar8x32_epi32(q, last);
+    // Inclusive prefix sum of the fractions: within each 128-bit half, then across.
+    __m256i f = _mm256_cvttps_epi32(_mm256_mul_ps(_mm256_sub_ps(s, fl), _mm256_set1_ps(kFractionOne)));
+    f = _mm256_add_epi32(f, _mm256_slli_si256(f, 4));
+    f = _mm256_add_epi32(f, _mm256_slli_si256(f, 8));
+    f = _mm256_add_epi32(f, _mm256_permute2x128_si256(_mm256_shuffle_epi32(f, 0xFF), f, 0x08));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(e_out), _mm256_add_epi32(f, c.carry));
+    c.carry = _mm256_add_epi32(c.carry, _mm256_permutevar8x32_epi32(f, last));  // one add on the chain
+  }
+  // Points j .. j + 7 of `block_avx2`, coordinates · inv.
+  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void step_avx2(__m256 sx, __m256 sy, __m256 sz, std::size_t j, Avx2Coord& cx,
+                                                    Avx2Coord& cy, Avx2Coord& cz, std::uint64_t& starts) {
+    __m256i same = _mm256_set1_epi32(-1);
+    coord_avx2(sx, cx, same, q_[0] + kPad + j, e_[0] + 1 + j);
+    coord_avx2(sy, cy, same, q_[1] + kPad + j, e_[1] + 1 + j);
+    coord_avx2(sz, cz, same, q_[2] + kPad + j, e_[2] + 1 + j);
+    starts |= static_cast<std::uint64_t>(~_mm256_movemask_ps(_mm256_castsi256_ps(same)) & 0xFF) << j;
+  }
+  MOTH_TARGET_AVX2 void block_avx2(const float* x, const float* y, const float* z, std::size_t m) {
+    const __m256 inv = _mm256_set1_ps(inv_);
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m256i none = _mm256_set1_epi32(kNoVoxel);
+    Avx2Coord cx{_mm256_setzero_si256(), none, _mm256_setzero_si256()};
+    Avx2Coord cy = cx, cz = cx;
+    std::uint64_t starts = 0;
+    std::size_t j = 0;
+    for (; j + 8 <= m; j += 8) {
+      step_avx2(_mm256_mul_ps(_mm256_loadu_ps(x + j), inv), _mm256_mul_ps(_mm256_loadu_ps(y + j), inv),
+                _mm256_mul_ps(_mm256_loadu_ps(z + j), inv), j, cx, cy, cz, starts);
+    }
+    if (j < m) {  // lanes past m load as 0
+      const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(m - j)), lane);
+      step_avx2(_mm256_mul_ps(_mm256_maskload_ps(x + j, live), inv), _mm256_mul_ps(_mm256_maskload_ps(y + j, live), inv),
+                _mm256_mul_ps(_mm256_maskload_ps(z + j, live), inv), j, cx, cy, cz, starts);
+    }
+    // The grid check: every |s| < kMaxVoxelIndex (as bits: NaN and ±inf are above).
+    const __m256i absmax = _mm256_max_epi32(_mm256_max_epi32(cx.absmax, cy.absmax), cz.absmax);
+    const __m256i limit = _mm256_set1_epi32(std::bit_cast<std::int32_t>(static_cast<float>(kMaxVoxelIndex)));
+    if (_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(limit, absmax))) != 0xFF) check_block(x, y, z, m);
+    e_[0][0] = e_[1][0] = e_[2][0] = 0;
+    starts_ = m == kBlock ? starts : starts & ((std::uint64_t{1} << m) - 1);
+  }
+#endif
+
+  // One accumulator update per stretch of the block in the scratch (see `block_scalar`).
+  MOTH_ALWAYS_INLINE void add_stretches(std::size_t m) {
+    std::uint64_t starts = starts_;
+    const std::int32_t *qx = q_[0] + kPad, *qy = q_[1] + kPad, *qz = q_[2] + kPad;
+    while (starts != 0) {
+      const auto a = static_cast<std::size_t>(std::countr_zero(starts));
+      starts &= starts - 1;
+      const std::size_t b = starts != 0 ? static_cast<std::size_t>(std::countr_zero(starts)) : m;
+      Accumulator& acc = acc_[acc_index(qx[a], qy[a], qz[a])];
+      acc.fx += e_[0][b] - e_[0][a];  // uint32 differences: exact (a stretch sums < 2^30)
+      acc.fy += e_[1][b] - e_[1][a];
+      acc.fz += e_[2][b] - e_[2][a];
+      acc.n += static_cast<std::int64_t>(b - a);
+    }
+    added_ += m;
+  }
+
   [[nodiscard]] static std::uint64_t hash(std::uint64_t key) noexcept {
     key ^= key >> 29;
     key *= 0x9E3779B97F4A7C15ull;
@@ -210,7 +318,7 @@ class VoxelDownsampler {
     }
     keys_[slot] = key;
     slot_acc_[slot] = static_cast<std::uint32_t>(acc_.size());
-    acc_.push_back(Accumulator{0.0, 0.0, 0.0, 0, key, slot});
+    acc_.push_back(Accumulator{0, 0, 0, 0, key, slot});
     return acc_.size() - 1;
   }
   void rehash(std::size_t capacity) {
@@ -243,11 +351,14 @@ class VoxelDownsampler {
   std::vector<std::uint64_t> keys_;      // open-addressing table, kEmpty = free slot
   std::vector<std::uint32_t> slot_acc_;  // slot -> index into acc_
   std::vector<Accumulator> acc_;         // per voxel, in first-seen order
+  std::array<CacheEntry, kCacheSize> cache_{};  // recently used voxels (see acc_index)
   std::size_t last_voxels_ = 0;          // voxels of the previous call, for table sizing
   float voxel_ = 1.0f, inv_ = 1.0f;      // voxel edge (m) and its inverse
-  std::uint64_t last_key_ = kEmpty;      // voxel of the previous point
-  std::size_t last_acc_ = 0;             // its index into acc_
   std::size_t added_ = 0;                // points added since begin()
+  // Block scratch (see kPad).
+  alignas(32) std::int32_t q_[3][kPad + kBlock] = {};
+  alignas(32) std::uint32_t e_[3][kBlock + 8] = {};
+  std::uint64_t starts_ = 0;
 };
 
 /// Convenience form of `VoxelDownsampler::downsample` (allocates its scratch each call; keep a
