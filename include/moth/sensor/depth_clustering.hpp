@@ -290,11 +290,14 @@ class DepthClusterer {
       std::uint64_t vw = 0, jw = 0;
       const std::size_t u_end = std::min(w, 64 * i + 64);
       for (std::size_t u = 64 * i; u < u_end; u += 8) {
-        const __m256 a = _mm256_loadu_ps(d + u), b = _mm256_loadu_ps(d + u - 1);
+        const __m256 a = _mm256_loadu_ps(d + u);
+        const auto ok = static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(a, a, _CMP_ORD_Q)));
+        if (ok == 0) continue;  // no valid pixel, so no join either (invalid stretches are long)
+        const __m256 b = _mm256_loadu_ps(d + u - 1);
         const __m256 jump = _mm256_max_ps(_mm256_mul_ps(rel, _mm256_min_ps(a, b)), max_jump);
         const __m256 joined = _mm256_cmp_ps(_mm256_and_ps(_mm256_sub_ps(a, b), abs_mask), jump, _CMP_LE_OQ);
         const unsigned shift = static_cast<unsigned>(u - 64 * i);
-        vw |= static_cast<std::uint64_t>(_mm256_movemask_ps(_mm256_cmp_ps(a, a, _CMP_ORD_Q))) << shift;
+        vw |= static_cast<std::uint64_t>(ok) << shift;
         jw |= static_cast<std::uint64_t>(_mm256_movemask_ps(joined)) << shift;
       }
       valid[i] = vw, join[i] = jw;

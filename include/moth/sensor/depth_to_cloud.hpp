@@ -147,6 +147,7 @@ class DepthToCloud {
         }
         dx_[i] = d.x(), dy_[i] = d.y(), dz_[i] = d.z();
         has_dir_[i] = d.squaredNorm() > 0.0f ? 1 : 0;
+        max_dir_norm_ = std::max(max_dir_norm_, d.norm());
       }
     }
     row_has_all_rays_.assign(static_cast<std::size_t>(h_), 1);
@@ -214,7 +215,12 @@ class DepthToCloud {
     // Pass 1: decode (+ clustering, fed row by row as the rows are decoded).
     const Counts c = p_.cluster ? decode_and_cluster<Isa>(depth, scale) : decode<Isa>(depth, scale);
     const long long valid = static_cast<long long>(pixel_count()) - c.invalid;
-    if (valid >= 100 && 2 * c.huge > valid) unit_mismatch(depth, scale, kIsFloat, c.huge, valid);
+    // Values beyond 10 × max_depth are out of range: they are counted (a pass of its own) only
+    // when more than half of the valid values are out of range.
+    if (valid >= 100 && 2 * c.out_of_range > valid) {
+      const long long huge = count_huge(depth, scale);
+      if (2 * huge > valid) unit_mismatch(depth, scale, kIsFloat, huge, valid);
+    }
 
     out.points.clear();
     out.no_return_directions.clear();
@@ -258,6 +264,14 @@ class DepthToCloud {
         n += m;
       }
     };
+    // Points in registers straight into the downsampler's AVX2 kernel, without its grid check,
+    // when every kept point is provably within the grid: |p − t| ≤ max_depth · max |direction|.
+    [[maybe_unused]] bool fused = false;
+    if constexpr (Isa == SimdIsa::kAvx2) {
+      const double reach = static_cast<double>(T_world_sensor.translation().cwiseAbs().maxCoeff()) +
+                           1.01 * static_cast<double>(p_.max_depth) * static_cast<double>(max_dir_norm_);
+      fused = downsample && reach / static_cast<double>(p_.downsample_voxel) < 0.99 * static_cast<double>(VoxelDownsampler::kMaxVoxelIndex) - 2.0;
+    }
     if (p_.cluster) {
       out.clustered_out = static_cast<int>(clusterer_.dropped_pixels());
       // Kept runs, joined where they touch in a row; values are decoded again from `depth`
@@ -271,6 +285,17 @@ class DepthToCloud {
         const std::int32_t v = runs[r].row, begin = runs[r].begin;
         std::int32_t end = runs[r].end;
         for (++r; r < runs.size() && runs[r].row == v && runs[r].begin == end && runs[r].label != 0; ++r) end = runs[r].end;
+#ifdef MOTH_SIMD_AVX2
+        if constexpr (Isa == SimdIsa::kAvx2) {
+          if (fused) {
+            downsample_span_avx2(depth.row(v) + begin, scale,
+                                 static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(begin),
+                                 static_cast<std::size_t>(end - begin), x);
+            n += static_cast<std::size_t>(end - begin);
+            continue;
+          }
+        }
+#endif
         emit(depth.row(v), scale, v, begin, end);
       }
     } else {
@@ -310,7 +335,7 @@ class DepthToCloud {
   }
 
   struct Counts {
-    long long invalid = 0, out_of_range = 0, no_ray = 0, huge = 0;
+    long long invalid = 0, out_of_range = 0, no_ray = 0;
   };
 
   [[nodiscard]] std::size_t pixel_count() const noexcept {
@@ -334,11 +359,11 @@ class DepthToCloud {
   template <bool kAllRays, class T>
   MOTH_ALWAYS_INLINE void decode_span(const T* src, const std::uint8_t* has, float* dst, int n, float scale,
                                       Counts& c) const {
-    const float lo = p_.min_depth, hi = p_.max_depth, huge = 10.0f * p_.max_depth;
+    const float lo = p_.min_depth, hi = p_.max_depth;
     constexpr float kMaxFloat = std::numeric_limits<float>::max();
     constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
     // Nested counts (kept ⊂ in range ⊂ valid): the other classes are differences.
-    int n_valid = 0, n_in_range = 0, n_keep = 0, n_huge = 0;
+    int n_valid = 0, n_in_range = 0, n_keep = 0;
     for (int u = 0; u < n; ++u) {
       // Bitwise & on the comparisons (not &&) keeps the loop free of data-dependent branches,
       // which noisy depth images would mispredict.
@@ -350,11 +375,9 @@ class DepthToCloud {
       n_valid += valid;
       n_in_range += in_range;
       n_keep += keep;
-      n_huge += valid & int(d > huge);
       dst[u] = keep ? d : kNaN;
     }
     c.invalid += n - n_valid, c.out_of_range += n_valid - n_in_range, c.no_ray += n_in_range - n_keep;
-    c.huge += n_huge;
   }
 #ifdef MOTH_SIMD_AVX2
   MOTH_TARGET_AVX2 static long long total(__m256i x) {
@@ -369,11 +392,11 @@ class DepthToCloud {
   template <bool kAllRays, class T>
   MOTH_TARGET_AVX2 void decode_row_avx2(const T* src, const std::uint8_t* has, float* dst, float scale, Counts& c) const {
     const __m256 sc = _mm256_set1_ps(scale), lo = _mm256_set1_ps(p_.min_depth), hi = _mm256_set1_ps(p_.max_depth);
-    const __m256 huge = _mm256_set1_ps(10.0f * p_.max_depth), zero = _mm256_setzero_ps();
+    const __m256 zero = _mm256_setzero_ps();
     const __m256 max_float = _mm256_set1_ps(std::numeric_limits<float>::max());
     const __m256 nan = _mm256_set1_ps(std::numeric_limits<float>::quiet_NaN());
     // Per-lane counts, as 0 − (number of all-ones masks).
-    __m256i n_valid = _mm256_setzero_si256(), n_in_range = n_valid, n_keep = n_valid, n_huge = n_valid;
+    __m256i n_valid = _mm256_setzero_si256(), n_in_range = n_valid, n_keep = n_valid;
     const std::size_t w = static_cast<std::size_t>(w_);
     std::size_t u = 0;
     for (; u + 8 <= w; u += 8) {
@@ -396,13 +419,11 @@ class DepthToCloud {
       }
       n_valid = _mm256_sub_epi32(n_valid, _mm256_castps_si256(valid));
       n_in_range = _mm256_sub_epi32(n_in_range, _mm256_castps_si256(in_range));
-      n_keep = _mm256_sub_epi32(n_keep, _mm256_castps_si256(keep));
-      n_huge = _mm256_sub_epi32(n_huge, _mm256_castps_si256(_mm256_and_ps(valid, _mm256_cmp_ps(d, huge, _CMP_GT_OQ))));
+      if constexpr (!kAllRays) n_keep = _mm256_sub_epi32(n_keep, _mm256_castps_si256(keep));
       _mm256_storeu_ps(dst + u, _mm256_blendv_ps(nan, d, keep));
     }
-    const long long nv = total(n_valid), nr = total(n_in_range), nk = total(n_keep);
+    const long long nv = total(n_valid), nr = total(n_in_range), nk = kAllRays ? nr : total(n_keep);
     c.invalid += static_cast<long long>(u) - nv, c.out_of_range += nv - nr, c.no_ray += nr - nk;
-    c.huge += total(n_huge);
     if (u < w) {  // the rest: the portable loop on a sub-row
       decode_span<kAllRays>(src + u, kAllRays ? nullptr : has + u, dst + u, static_cast<int>(w - u), scale, c);
     }
@@ -475,6 +496,58 @@ class DepthToCloud {
     }
   }
 #ifdef MOTH_SIMD_AVX2
+  // World points of pixels of a row, eight at a time, for VoxelDownsampler::add_block_unchecked_avx2
+  // (the operations of `world_points`, in its order).
+  template <class V>
+  struct WorldPointsAvx2 {
+    const V* values;
+    const float *dx, *dy, *dz;
+    __m256 sc, r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz;
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void operator()(std::size_t j, std::size_t live, __m256& ox, __m256& oy,
+                                                        __m256& oz) const {
+      __m256 raw, ex, ey, ez;
+      if (live >= 8) {
+        if constexpr (std::is_same_v<V, float>) {
+          raw = _mm256_loadu_ps(values + j);
+        } else {
+          raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(values + j))));
+        }
+        ex = _mm256_loadu_ps(dx + j), ey = _mm256_loadu_ps(dy + j), ez = _mm256_loadu_ps(dz + j);
+      } else {  // the end of a span: read only its pixels (it may end the image)
+        const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+        if constexpr (std::is_same_v<V, float>) {
+          raw = _mm256_maskload_ps(values + j, mask);
+        } else {
+          alignas(16) V tail[8] = {};
+          std::memcpy(tail, values + j, live * sizeof(V));
+          raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(tail))));
+        }
+        ex = _mm256_maskload_ps(dx + j, mask), ey = _mm256_maskload_ps(dy + j, mask), ez = _mm256_maskload_ps(dz + j, mask);
+      }
+      const __m256 d = _mm256_mul_ps(raw, sc);
+      const __m256 sx = _mm256_mul_ps(ex, d), sy = _mm256_mul_ps(ey, d), sz = _mm256_mul_ps(ez, d);
+      ox = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r00, sx), _mm256_mul_ps(r01, sy)), _mm256_mul_ps(r02, sz)), tx);
+      oy = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r10, sx), _mm256_mul_ps(r11, sy)), _mm256_mul_ps(r12, sz)), ty);
+      oz = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r20, sx), _mm256_mul_ps(r21, sy)), _mm256_mul_ps(r22, sz)), tz);
+    }
+  };
+  // Pixels i0 .. i0 + count − 1 (one span of a row, values from `values`) into the downsampler,
+  // in blocks of VoxelDownsampler::kBlock, the points never leaving registers.
+  template <class V>
+  MOTH_TARGET_AVX2 void downsample_span_avx2(const V* values, float scale, std::size_t i0, std::size_t count,
+                                             const Transform& x) {
+    WorldPointsAvx2<V> src{values, dx_.data() + i0, dy_.data() + i0, dz_.data() + i0,
+                           _mm256_set1_ps(scale), _mm256_set1_ps(x.r00), _mm256_set1_ps(x.r01), _mm256_set1_ps(x.r02),
+                           _mm256_set1_ps(x.r10), _mm256_set1_ps(x.r11), _mm256_set1_ps(x.r12), _mm256_set1_ps(x.r20),
+                           _mm256_set1_ps(x.r21), _mm256_set1_ps(x.r22), _mm256_set1_ps(x.tx), _mm256_set1_ps(x.ty),
+                           _mm256_set1_ps(x.tz)};
+    constexpr std::size_t kBlock = VoxelDownsampler::kBlock;
+    for (std::size_t k0 = 0; k0 < count; k0 += kBlock) {
+      const std::size_t m = count - k0 < kBlock ? count - k0 : kBlock;
+      downsampler_.add_block_unchecked_avx2(src, m);
+      src.values += m, src.dx += m, src.dy += m, src.dz += m;
+    }
+  }
   // `world_points` for the first count − count % 8 pixels; returns how many it did.
   template <class V>
   MOTH_TARGET_AVX2 std::size_t world_points_avx2(const V* values, float scale, std::size_t i0, std::size_t count,
@@ -510,6 +583,21 @@ class DepthToCloud {
     return k;
   }
 #endif
+
+  // Valid values beyond 10 × max_depth (a sign of a unit mismatch).
+  template <class T>
+  [[gnu::cold]] long long count_huge(ImageView<const T> depth, float scale) const {
+    const float huge = 10.0f * p_.max_depth;
+    long long n = 0;
+    for (int v = 0; v < h_; ++v) {
+      const T* row = depth.row(v);
+      for (int u = 0; u < w_; ++u) {
+        const float d = static_cast<float>(row[u]) * scale;
+        n += is_valid(d) && d > huge ? 1 : 0;
+      }
+    }
+    return n;
+  }
 
   template <class T>
   [[noreturn, gnu::cold]] void unit_mismatch(ImageView<const T> depth, float scale, bool is_float, long long huge,
@@ -550,6 +638,7 @@ class DepthToCloud {
   // for kZ).
   std::vector<float> dx_, dy_, dz_;
   std::vector<std::uint8_t> has_dir_;    // 1 where the direction is non-zero
+  float max_dir_norm_ = 0.0f;            // largest |direction|: bounds |p_sensor| by max_depth times it
   std::vector<std::uint8_t> row_has_all_rays_;  // per row: 1 when every has_dir_ is 1
   Image<float> metres_;                  // unclustered only: decoded values, m, NaN where not kept
   DepthClusterer clusterer_;

@@ -63,6 +63,8 @@ class VoxelDownsampler {
     inv_ = 1.0f / voxel_size;
     acc_.clear();
     added_ = 0;
+    has_pending_ = false;
+    pending_n_ = 0;
     cache_.fill(CacheEntry{kEmpty, 0});
     prepare_table(expected_points);
   }
@@ -71,6 +73,7 @@ class VoxelDownsampler {
   MOTH_ALWAYS_INLINE void add(const Eigen::Vector3f& p) {
     const float sx = p.x() * inv_, sy = p.y() * inv_, sz = p.z() * inv_;
     if (!(in_grid(sx) && in_grid(sy) && in_grid(sz))) out_of_grid(added_, p, voxel_);
+    if (has_pending_) flush_pending();  // keeps the first-seen order of the voxels
     const std::int32_t qx = floor_int32(sx), qy = floor_int32(sy), qz = floor_int32(sz);
     Accumulator& a = acc_[acc_index(qx, qy, qz)];
     a.fx += fraction(sx, qx), a.fy += fraction(sy, qy), a.fz += fraction(sz, qz);
@@ -102,8 +105,30 @@ class VoxelDownsampler {
     }
   }
 
+#ifdef MOTH_SIMD_AVX2
+  /// For AVX2 producers that compute points in registers (`DepthToCloud`): adds the m ≤ `kBlock`
+  /// points that `source(j, live, x, y, z)` gives eight at a time (points j .. j + 7 for
+  /// j = 0, 8, ..., of which the first min(live, 8) belong to the block; the other lanes may
+  /// hold anything), as `add_points` would. The caller guarantees every point finite and within
+  /// `kMaxVoxelIndex` − 1 voxels of the origin (no check is made; debug builds assert it), and
+  /// that the processor has AVX2. `Source::operator()` must be `MOTH_TARGET_AVX2` and inline.
+  template <class Source>
+  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void add_block_unchecked_avx2(const Source& source, std::size_t m) {
+    MOTH_ASSERT(m >= 1 && m <= kBlock, "VoxelDownsampler::add_block_unchecked_avx2: 1 <= m <= kBlock");
+#ifdef NDEBUG
+    constexpr bool kCheck = false;
+#else
+    constexpr bool kCheck = true;
+#endif
+    [[maybe_unused]] const bool in_grid = block_avx2_impl<kCheck>(source, m);
+    MOTH_ASSERT(in_grid, "VoxelDownsampler::add_block_unchecked_avx2: a point is beyond the grid");
+    add_stretches(m);
+  }
+#endif
+
   /// Replaces `out` with the centroids of the voxels added since `begin`, in first-seen order.
   void finish(Cloud3f& out) {
+    flush_pending();
     out.resize(acc_.size());
     const double voxel = 1.0 / static_cast<double>(inv_);  // s = x · inv_, so x = s / inv_
     constexpr double kUnit = 1.0 / kFractionOne;
@@ -181,8 +206,10 @@ class VoxelDownsampler {
   }
 
   // Block scratch of `add_points` (m ≤ kBlock points): q_[c][kPad + k] = floor(s) of point k's
-  // coordinate c, q_[c][kPad − 1] = kNoVoxel; e_[c][k] = sum of fraction() of points [0, k);
-  // starts_ bit k = point k starts a stretch (differs in voxel from point k − 1; bit 0 is set).
+  // coordinate c, q_[c][kPad − 1] = the pending stretch's (or kNoVoxel); e_[c][k] = sum of
+  // fraction() of points [0, k);
+  // starts_ bit k = point k starts a stretch (differs in voxel from point k − 1; bit 0 is clear
+  // only when point 0 continues the pending stretch of the last block).
   static constexpr std::size_t kPad = 8;
 
   // The grid check first, so that the key loop only ever casts in-range values (the cast is
@@ -201,7 +228,7 @@ class VoxelDownsampler {
     if (bad != 0) check_block(x, y, z, m);
     const float* in[3] = {x, y, z};
     for (int c = 0; c < 3; ++c) {
-      q_[c][kPad - 1] = kNoVoxel;
+      q_[c][kPad - 1] = has_pending_ ? pending_q_[c] : kNoVoxel;  // point 0 may continue it
       std::int32_t* q = q_[c] + kPad;
       std::uint32_t* e = e_[c];
       const float* v = in[c];
@@ -224,15 +251,19 @@ class VoxelDownsampler {
   // One coordinate of eight points of `block_avx2`: s = coordinate · inv (lanes past the block
   // are 0), stores q = floor(s) at `q` and the inclusive prefix sums of the fractions (plus
   // `carry`, the sum of the earlier vectors, broadcast) at `e`; `absmax` collects the largest
-  // |s| as bits (NaN above +inf), `same` the lanes whose q equals the previous point's.
+  // |s| as bits (NaN above +inf) when kCheck, `same` the lanes whose q equals the previous
+  // point's.
   struct Avx2Coord {
     __m256i carry, last_q, absmax;
   };
+  template <bool kCheck>
   MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE static void coord_avx2(__m256 s, Avx2Coord& c, __m256i& same, std::int32_t* q_out,
                                                             std::uint32_t* e_out) {
     const __m256i rotate = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);
     const __m256i last = _mm256_set1_epi32(7);
-    c.absmax = _mm256_max_epi32(c.absmax, _mm256_and_si256(_mm256_castps_si256(s), _mm256_set1_epi32(0x7fffffff)));
+    if constexpr (kCheck) {
+      c.absmax = _mm256_max_epi32(c.absmax, _mm256_and_si256(_mm256_castps_si256(s), _mm256_set1_epi32(0x7fffffff)));
+    }
     const __m256 fl = _mm256_floor_ps(s);
     const __m256i q = _mm256_cvttps_epi32(fl);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(q_out), q);
@@ -247,56 +278,111 @@ class VoxelDownsampler {
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(e_out), _mm256_add_epi32(f, c.carry));
     c.carry = _mm256_add_epi32(c.carry, _mm256_permutevar8x32_epi32(f, last));  // one add on the chain
   }
-  // Points j .. j + 7 of `block_avx2`, coordinates · inv.
-  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void step_avx2(__m256 sx, __m256 sy, __m256 sz, std::size_t j, Avx2Coord& cx,
-                                                    Avx2Coord& cy, Avx2Coord& cz, std::uint64_t& starts) {
-    __m256i same = _mm256_set1_epi32(-1);
-    coord_avx2(sx, cx, same, q_[0] + kPad + j, e_[0] + 1 + j);
-    coord_avx2(sy, cy, same, q_[1] + kPad + j, e_[1] + 1 + j);
-    coord_avx2(sz, cz, same, q_[2] + kPad + j, e_[2] + 1 + j);
-    starts |= static_cast<std::uint64_t>(~_mm256_movemask_ps(_mm256_castsi256_ps(same)) & 0xFF) << j;
-  }
-  MOTH_TARGET_AVX2 void block_avx2(const float* x, const float* y, const float* z, std::size_t m) {
+  // The scratch of a block of m ≤ kBlock points that `source(j, live, x, y, z)` gives eight at a
+  // time (points j .. j + 7, of which the first `live` are in the block). Returns false when
+  // kCheck and a point is beyond the grid (or not finite).
+  template <bool kCheck, class Source>
+  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE bool block_avx2_impl(const Source& source, std::size_t m) {
     const __m256 inv = _mm256_set1_ps(inv_);
-    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    const __m256i none = _mm256_set1_epi32(kNoVoxel);
-    Avx2Coord cx{_mm256_setzero_si256(), none, _mm256_setzero_si256()};
-    Avx2Coord cy = cx, cz = cx;
+    const auto start = [this](int c) { return has_pending_ ? pending_q_[c] : kNoVoxel; };
+    Avx2Coord cx{_mm256_setzero_si256(), _mm256_set1_epi32(start(0)), _mm256_setzero_si256()};
+    Avx2Coord cy{_mm256_setzero_si256(), _mm256_set1_epi32(start(1)), _mm256_setzero_si256()};
+    Avx2Coord cz{_mm256_setzero_si256(), _mm256_set1_epi32(start(2)), _mm256_setzero_si256()};
     std::uint64_t starts = 0;
-    std::size_t j = 0;
-    for (; j + 8 <= m; j += 8) {
-      step_avx2(_mm256_mul_ps(_mm256_loadu_ps(x + j), inv), _mm256_mul_ps(_mm256_loadu_ps(y + j), inv),
-                _mm256_mul_ps(_mm256_loadu_ps(z + j), inv), j, cx, cy, cz, starts);
+    for (std::size_t j = 0; j < m; j += 8) {
+      __m256 x, y, z;
+      source(j, m - j, x, y, z);
+      __m256 sx = _mm256_mul_ps(x, inv), sy = _mm256_mul_ps(y, inv), sz = _mm256_mul_ps(z, inv);
+      if (j + 8 > m) {  // lanes past the block: 0
+        const __m256 live = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(m - j)),
+                                                                   _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
+        sx = _mm256_and_ps(sx, live), sy = _mm256_and_ps(sy, live), sz = _mm256_and_ps(sz, live);
+      }
+      __m256i same = _mm256_set1_epi32(-1);
+      coord_avx2<kCheck>(sx, cx, same, q_[0] + kPad + j, e_[0] + 1 + j);
+      coord_avx2<kCheck>(sy, cy, same, q_[1] + kPad + j, e_[1] + 1 + j);
+      coord_avx2<kCheck>(sz, cz, same, q_[2] + kPad + j, e_[2] + 1 + j);
+      starts |= static_cast<std::uint64_t>(~_mm256_movemask_ps(_mm256_castsi256_ps(same)) & 0xFF) << j;
     }
-    if (j < m) {  // lanes past m load as 0
-      const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(m - j)), lane);
-      step_avx2(_mm256_mul_ps(_mm256_maskload_ps(x + j, live), inv), _mm256_mul_ps(_mm256_maskload_ps(y + j, live), inv),
-                _mm256_mul_ps(_mm256_maskload_ps(z + j, live), inv), j, cx, cy, cz, starts);
-    }
-    // The grid check: every |s| < kMaxVoxelIndex (as bits: NaN and ±inf are above).
-    const __m256i absmax = _mm256_max_epi32(_mm256_max_epi32(cx.absmax, cy.absmax), cz.absmax);
-    const __m256i limit = _mm256_set1_epi32(std::bit_cast<std::int32_t>(static_cast<float>(kMaxVoxelIndex)));
-    if (_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(limit, absmax))) != 0xFF) check_block(x, y, z, m);
     e_[0][0] = e_[1][0] = e_[2][0] = 0;
     starts_ = m == kBlock ? starts : starts & ((std::uint64_t{1} << m) - 1);
+    if constexpr (kCheck) {
+      // Every |s| < kMaxVoxelIndex (as bits: NaN and ±inf are above).
+      const __m256i absmax = _mm256_max_epi32(_mm256_max_epi32(cx.absmax, cy.absmax), cz.absmax);
+      const __m256i limit = _mm256_set1_epi32(std::bit_cast<std::int32_t>(static_cast<float>(kMaxVoxelIndex)));
+      return _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(limit, absmax))) == 0xFF;
+    }
+    return true;
+  }
+  // Source of `block_avx2_impl`: coordinate arrays (lanes past the block are not read).
+  struct ArraysAvx2 {
+    const float *x, *y, *z;
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void operator()(std::size_t j, std::size_t live, __m256& ox, __m256& oy,
+                                                        __m256& oz) const {
+      if (live >= 8) {
+        ox = _mm256_loadu_ps(x + j), oy = _mm256_loadu_ps(y + j), oz = _mm256_loadu_ps(z + j);
+      } else {
+        const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+        ox = _mm256_maskload_ps(x + j, mask), oy = _mm256_maskload_ps(y + j, mask), oz = _mm256_maskload_ps(z + j, mask);
+      }
+    }
+  };
+  MOTH_TARGET_AVX2 void block_avx2(const float* x, const float* y, const float* z, std::size_t m) {
+    if (!block_avx2_impl<true>(ArraysAvx2{x, y, z}, m)) check_block(x, y, z, m);  // throws
   }
 #endif
 
-  // One accumulator update per stretch of the block in the scratch (see `block_scalar`).
+  // One accumulator update per stretch of the block in the scratch, except that the block's
+  // last stretch stays pending: the next block's first points may continue it (blocks and
+  // producers' spans split stretches), so it is added with them, once. Pending sums live in
+  // registers during the loop.
   MOTH_ALWAYS_INLINE void add_stretches(std::size_t m) {
     std::uint64_t starts = starts_;
     const std::int32_t *qx = q_[0] + kPad, *qy = q_[1] + kPad, *qz = q_[2] + kPad;
-    while (starts != 0) {
-      const auto a = static_cast<std::size_t>(std::countr_zero(starts));
-      starts &= starts - 1;
+    std::int32_t pqx = pending_q_[0], pqy = pending_q_[1], pqz = pending_q_[2];
+    std::uint64_t pfx = pending_f_[0], pfy = pending_f_[1], pfz = pending_f_[2];
+    std::int64_t pn = pending_n_;
+    // Sums of the stretch [a, b) (uint32 differences: exact, a stretch sums < 2^30).
+    const auto sum = [this](int c, std::size_t a, std::size_t b) { return std::uint64_t{e_[c][b] - e_[c][a]}; };
+    std::size_t a = 0;
+    if ((starts & 1) == 0) {  // point 0 continues the pending stretch
       const std::size_t b = starts != 0 ? static_cast<std::size_t>(std::countr_zero(starts)) : m;
-      Accumulator& acc = acc_[acc_index(qx[a], qy[a], qz[a])];
-      acc.fx += e_[0][b] - e_[0][a];  // uint32 differences: exact (a stretch sums < 2^30)
-      acc.fy += e_[1][b] - e_[1][a];
-      acc.fz += e_[2][b] - e_[2][a];
-      acc.n += static_cast<std::int64_t>(b - a);
+      pfx += sum(0, 0, b), pfy += sum(1, 0, b), pfz += sum(2, 0, b);
+      pn += static_cast<std::int64_t>(b);
+      a = b;
+    } else {
+      starts &= starts - 1;
     }
+    // Now a = start of the next stretch (or m), starts = the starts after it.
+    while (a < m) {
+      if (pn != 0) {  // a new stretch: the pending one is complete
+        Accumulator& acc = acc_[acc_index(pqx, pqy, pqz)];
+        acc.fx += static_cast<std::int64_t>(pfx), acc.fy += static_cast<std::int64_t>(pfy), acc.fz += static_cast<std::int64_t>(pfz);
+        acc.n += pn;
+      }
+      const std::size_t b = starts != 0 ? static_cast<std::size_t>(std::countr_zero(starts)) : m;
+      starts &= starts - 1;
+      pqx = qx[a], pqy = qy[a], pqz = qz[a];
+      pfx = sum(0, a, b), pfy = sum(1, a, b), pfz = sum(2, a, b);
+      pn = static_cast<std::int64_t>(b - a);
+      a = b;
+    }
+    pending_q_[0] = pqx, pending_q_[1] = pqy, pending_q_[2] = pqz;
+    pending_f_[0] = pfx, pending_f_[1] = pfy, pending_f_[2] = pfz;
+    pending_n_ = pn;
+    has_pending_ = pn != 0;
     added_ += m;
+  }
+  // Adds the pending stretch to its voxel.
+  void flush_pending() {
+    if (!has_pending_) return;
+    Accumulator& acc = acc_[acc_index(pending_q_[0], pending_q_[1], pending_q_[2])];
+    acc.fx += static_cast<std::int64_t>(pending_f_[0]);
+    acc.fy += static_cast<std::int64_t>(pending_f_[1]);
+    acc.fz += static_cast<std::int64_t>(pending_f_[2]);
+    acc.n += pending_n_;
+    has_pending_ = false;
+    pending_n_ = 0;
   }
 
   [[nodiscard]] static std::uint64_t hash(std::uint64_t key) noexcept {
@@ -359,6 +445,11 @@ class VoxelDownsampler {
   alignas(32) std::int32_t q_[3][kPad + kBlock] = {};
   alignas(32) std::uint32_t e_[3][kBlock + 8] = {};
   std::uint64_t starts_ = 0;
+  // The last stretch of the last block, not yet in its accumulator (see add_stretches).
+  bool has_pending_ = false;
+  std::int32_t pending_q_[3] = {0, 0, 0};
+  std::uint64_t pending_f_[3] = {0, 0, 0};
+  std::int64_t pending_n_ = 0;
 };
 
 /// Convenience form of `VoxelDownsampler::downsample` (allocates its scratch each call; keep a
