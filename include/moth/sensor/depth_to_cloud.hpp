@@ -503,27 +503,32 @@ class DepthToCloud {
     const V* values;
     const float *dx, *dy, *dz;
     __m256 sc, r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz;
-    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void operator()(std::size_t j, std::size_t live, __m256& ox, __m256& oy,
-                                                        __m256& oz) const {
-      __m256 raw, ex, ey, ez;
-      if (live >= 8) {
-        if constexpr (std::is_same_v<V, float>) {
-          raw = _mm256_loadu_ps(values + j);
-        } else {
-          raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(values + j))));
-        }
-        ex = _mm256_loadu_ps(dx + j), ey = _mm256_loadu_ps(dy + j), ez = _mm256_loadu_ps(dz + j);
-      } else {  // the end of a span: read only its pixels (it may end the image)
-        const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-        if constexpr (std::is_same_v<V, float>) {
-          raw = _mm256_maskload_ps(values + j, mask);
-        } else {
-          alignas(16) V tail[8] = {};
-          std::memcpy(tail, values + j, live * sizeof(V));
-          raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(tail))));
-        }
-        ex = _mm256_maskload_ps(dx + j, mask), ey = _mm256_maskload_ps(dy + j, mask), ez = _mm256_maskload_ps(dz + j, mask);
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void full(std::size_t j, __m256& ox, __m256& oy, __m256& oz) const {
+      __m256 raw;
+      if constexpr (std::is_same_v<V, float>) {
+        raw = _mm256_loadu_ps(values + j);
+      } else {
+        raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(values + j))));
       }
+      points(raw, _mm256_loadu_ps(dx + j), _mm256_loadu_ps(dy + j), _mm256_loadu_ps(dz + j), ox, oy, oz);
+    }
+    // The end of a span: reads only its pixels (it may end the image).
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void partial(std::size_t j, std::size_t live, __m256& ox, __m256& oy,
+                                                     __m256& oz) const {
+      const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+      __m256 raw;
+      if constexpr (std::is_same_v<V, float>) {
+        raw = _mm256_maskload_ps(values + j, mask);
+      } else {
+        alignas(16) V tail[8] = {};
+        std::memcpy(tail, values + j, live * sizeof(V));
+        raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(tail))));
+      }
+      points(raw, _mm256_maskload_ps(dx + j, mask), _mm256_maskload_ps(dy + j, mask), _mm256_maskload_ps(dz + j, mask),
+             ox, oy, oz);
+    }
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void points(__m256 raw, __m256 ex, __m256 ey, __m256 ez, __m256& ox, __m256& oy,
+                                                    __m256& oz) const {
       const __m256 d = _mm256_mul_ps(raw, sc);
       const __m256 sx = _mm256_mul_ps(ex, d), sy = _mm256_mul_ps(ey, d), sz = _mm256_mul_ps(ez, d);
       ox = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r00, sx), _mm256_mul_ps(r01, sy)), _mm256_mul_ps(r02, sz)), tx);

@@ -107,11 +107,11 @@ class VoxelDownsampler {
 
 #ifdef MOTH_SIMD_AVX2
   /// For AVX2 producers that compute points in registers (`DepthToCloud`): adds the m ≤ `kBlock`
-  /// points that `source(j, live, x, y, z)` gives eight at a time (points j .. j + 7 for
-  /// j = 0, 8, ..., of which the first min(live, 8) belong to the block; the other lanes may
-  /// hold anything), as `add_points` would. The caller guarantees every point finite and within
+  /// points that `source` gives eight at a time, as `add_points` would: `source.full(j, x, y, z)`
+  /// sets points j .. j + 7 (j = 0, 8, ...), `source.partial(j, live, x, y, z)` the last
+  /// live < 8 (the other lanes may hold anything). The caller guarantees every point finite and within
   /// `kMaxVoxelIndex` − 1 voxels of the origin (no check is made; debug builds assert it), and
-  /// that the processor has AVX2. `Source::operator()` must be `MOTH_TARGET_AVX2` and inline.
+  /// that the processor has AVX2. Both must be `MOTH_TARGET_AVX2` and inline.
   template <class Source>
   MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void add_block_unchecked_avx2(const Source& source, std::size_t m) {
     MOTH_ASSERT(m >= 1 && m <= kBlock, "VoxelDownsampler::add_block_unchecked_avx2: 1 <= m <= kBlock");
@@ -254,7 +254,9 @@ class VoxelDownsampler {
   // |s| as bits (NaN above +inf) when kCheck, `same` the lanes whose q equals the previous
   // point's.
   struct Avx2Coord {
-    __m256i carry, last_q, absmax;
+    __m256i carry;   // the sum of the earlier vectors, broadcast
+    __m256i last_q;  // lane 0: the q of the previous point
+    __m256i absmax;
   };
   template <bool kCheck>
   MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE static void coord_avx2(__m256 s, Avx2Coord& c, __m256i& same, std::int32_t* q_out,
@@ -267,20 +269,46 @@ class VoxelDownsampler {
     const __m256 fl = _mm256_floor_ps(s);
     const __m256i q = _mm256_cvttps_epi32(fl);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(q_out), q);
-    // The previous point's q: this vector rotated by one lane, lane 0 from the last vector.
-    same = _mm256_and_si256(same, _mm256_cmpeq_epi32(q, _mm256_blend_epi32(_mm256_permutevar8x32_epi32(q, rotate), c.last_q, 0x01)));
-    c.last_q = _mm256_permutevar8x32_epi32(q, last);
+    // The previous point's q: this vector rotated by one lane, lane 0 from the last vector
+    // rotated (its lane 7).
+    const __m256i rotated = _mm256_permutevar8x32_epi32(q, rotate);
+    same = _mm256_and_si256(same, _mm256_cmpeq_epi32(q, _mm256_blend_epi32(rotated, c.last_q, 0x01)));
+    c.last_q = rotated;
     // Inclusive prefix sum of the fractions: within each 128-bit half, then across.
     __m256i f = _mm256_cvttps_epi32(_mm256_mul_ps(_mm256_sub_ps(s, fl), _mm256_set1_ps(kFractionOne)));
     f = _mm256_add_epi32(f, _mm256_slli_si256(f, 4));
     f = _mm256_add_epi32(f, _mm256_slli_si256(f, 8));
     f = _mm256_add_epi32(f, _mm256_permute2x128_si256(_mm256_shuffle_epi32(f, 0xFF), f, 0x08));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(e_out), _mm256_add_epi32(f, c.carry));
-    c.carry = _mm256_add_epi32(c.carry, _mm256_permutevar8x32_epi32(f, last));  // one add on the chain
+    f = _mm256_add_epi32(f, c.carry);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(e_out), f);
+    c.carry = _mm256_permutevar8x32_epi32(f, last);
   }
-  // The scratch of a block of m ≤ kBlock points that `source(j, live, x, y, z)` gives eight at a
-  // time (points j .. j + 7, of which the first `live` are in the block). Returns false when
-  // kCheck and a point is beyond the grid (or not finite).
+  // Points j .. j + 7 of `block_avx2_impl` (kTail: the last, partial vector).
+  template <bool kCheck, bool kTail, class Source>
+  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void step_avx2(const Source& source, std::size_t j, std::size_t m, __m256 inv,
+                                                    Avx2Coord& cx, Avx2Coord& cy, Avx2Coord& cz, std::uint64_t& starts) {
+    __m256 x, y, z;
+    if constexpr (kTail) {
+      source.partial(j, m - j, x, y, z);
+    } else {
+      source.full(j, x, y, z);
+    }
+    __m256 sx = _mm256_mul_ps(x, inv), sy = _mm256_mul_ps(y, inv), sz = _mm256_mul_ps(z, inv);
+    if constexpr (kTail) {  // lanes past the block: 0
+      const __m256 live = _mm256_castsi256_ps(
+          _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(m - j)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
+      sx = _mm256_and_ps(sx, live), sy = _mm256_and_ps(sy, live), sz = _mm256_and_ps(sz, live);
+    }
+    __m256i same = _mm256_set1_epi32(-1);
+    coord_avx2<kCheck>(sx, cx, same, q_[0] + kPad + j, e_[0] + 1 + j);
+    coord_avx2<kCheck>(sy, cy, same, q_[1] + kPad + j, e_[1] + 1 + j);
+    coord_avx2<kCheck>(sz, cz, same, q_[2] + kPad + j, e_[2] + 1 + j);
+    starts |= static_cast<std::uint64_t>(~_mm256_movemask_ps(_mm256_castsi256_ps(same)) & 0xFF) << j;
+  }
+  // The scratch of a block of m ≤ kBlock points that `source` gives eight at a time:
+  // `source.full(j, x, y, z)` points j .. j + 7, `source.partial(j, live, x, y, z)` the last
+  // live < 8 of them (other lanes: anything). Returns false when kCheck and a point is beyond
+  // the grid (or not finite).
   template <bool kCheck, class Source>
   MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE bool block_avx2_impl(const Source& source, std::size_t m) {
     const __m256 inv = _mm256_set1_ps(inv_);
@@ -289,21 +317,9 @@ class VoxelDownsampler {
     Avx2Coord cy{_mm256_setzero_si256(), _mm256_set1_epi32(start(1)), _mm256_setzero_si256()};
     Avx2Coord cz{_mm256_setzero_si256(), _mm256_set1_epi32(start(2)), _mm256_setzero_si256()};
     std::uint64_t starts = 0;
-    for (std::size_t j = 0; j < m; j += 8) {
-      __m256 x, y, z;
-      source(j, m - j, x, y, z);
-      __m256 sx = _mm256_mul_ps(x, inv), sy = _mm256_mul_ps(y, inv), sz = _mm256_mul_ps(z, inv);
-      if (j + 8 > m) {  // lanes past the block: 0
-        const __m256 live = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(m - j)),
-                                                                   _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
-        sx = _mm256_and_ps(sx, live), sy = _mm256_and_ps(sy, live), sz = _mm256_and_ps(sz, live);
-      }
-      __m256i same = _mm256_set1_epi32(-1);
-      coord_avx2<kCheck>(sx, cx, same, q_[0] + kPad + j, e_[0] + 1 + j);
-      coord_avx2<kCheck>(sy, cy, same, q_[1] + kPad + j, e_[1] + 1 + j);
-      coord_avx2<kCheck>(sz, cz, same, q_[2] + kPad + j, e_[2] + 1 + j);
-      starts |= static_cast<std::uint64_t>(~_mm256_movemask_ps(_mm256_castsi256_ps(same)) & 0xFF) << j;
-    }
+    std::size_t j = 0;
+    for (; j + 8 <= m; j += 8) step_avx2<kCheck, false>(source, j, m, inv, cx, cy, cz, starts);
+    if (j < m) step_avx2<kCheck, true>(source, j, m, inv, cx, cy, cz, starts);
     e_[0][0] = e_[1][0] = e_[2][0] = 0;
     starts_ = m == kBlock ? starts : starts & ((std::uint64_t{1} << m) - 1);
     if constexpr (kCheck) {
@@ -317,14 +333,13 @@ class VoxelDownsampler {
   // Source of `block_avx2_impl`: coordinate arrays (lanes past the block are not read).
   struct ArraysAvx2 {
     const float *x, *y, *z;
-    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void operator()(std::size_t j, std::size_t live, __m256& ox, __m256& oy,
-                                                        __m256& oz) const {
-      if (live >= 8) {
-        ox = _mm256_loadu_ps(x + j), oy = _mm256_loadu_ps(y + j), oz = _mm256_loadu_ps(z + j);
-      } else {
-        const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-        ox = _mm256_maskload_ps(x + j, mask), oy = _mm256_maskload_ps(y + j, mask), oz = _mm256_maskload_ps(z + j, mask);
-      }
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void full(std::size_t j, __m256& ox, __m256& oy, __m256& oz) const {
+      ox = _mm256_loadu_ps(x + j), oy = _mm256_loadu_ps(y + j), oz = _mm256_loadu_ps(z + j);
+    }
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void partial(std::size_t j, std::size_t live, __m256& ox, __m256& oy,
+                                                     __m256& oz) const {
+      const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+      ox = _mm256_maskload_ps(x + j, mask), oy = _mm256_maskload_ps(y + j, mask), oz = _mm256_maskload_ps(z + j, mask);
     }
   };
   MOTH_TARGET_AVX2 void block_avx2(const float* x, const float* y, const float* z, std::size_t m) {
