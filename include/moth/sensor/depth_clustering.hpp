@@ -40,6 +40,7 @@
 #include <cstring>
 #include <limits>
 #include <span>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -113,7 +114,8 @@ class DepthClusterer {
   /// Labels a `width × height` depth image that `row_source(v, dst)` produces row by row
   /// (v = 0, 1, ... in order; it writes the `width` depths of row v, metres, to `dst`), so a
   /// caller can decode and filter pixels in the same pass. With `InvalidDepths::kNaN` the source
-  /// promises NaN for every invalid pixel, which saves a pass per row. Fills `runs()` and the
+  /// promises NaN for every invalid pixel, which saves a pass per row. A source that returns
+  /// `bool` may return false for a row without a valid pixel, which is then skipped. Fills `runs()` and the
   /// counts; the label image is written only when `labels()` is called. Throws
   /// `InvalidArgument` for invalid `params` or a negative size. `Isa == SimdIsa::kAvx2` runs the
   /// per-row marking and run extraction as AVX2 code (the caller checks `simd_isa_available`).
@@ -130,8 +132,17 @@ class DepthClusterer {
     std::size_t prev_first = 0;  // runs of the previous row: [prev_first, prev_last)
     std::size_t prev_last = 0;
     for (int v = 0; v < height; ++v) {
-      row_source(v, cur);
       const std::size_t first = runs_.size();
+      if constexpr (std::is_same_v<decltype(row_source(v, cur)), bool>) {
+        // The source said the row has no valid pixel: no runs, nothing to unite.
+        if (!row_source(v, cur)) {
+          prev_first = prev_last = first;
+          std::swap(cur, prev);
+          continue;
+        }
+      } else {
+        row_source(v, cur);
+      }
 #ifdef MOTH_SIMD_AVX2
       if constexpr (Isa == SimdIsa::kAvx2) {
         runs_of_row_avx2(cur, v, w, params, invalid != InvalidDepths::kNaN);

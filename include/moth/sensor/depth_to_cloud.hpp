@@ -357,7 +357,7 @@ class DepthToCloud {
   // else NaN; adds to the counts. Branch-free per pixel; the scale (uint16 vs float) is hoisted
   // by the caller, and the ray test is dropped for rows where every pixel has a ray.
   template <bool kAllRays, class T>
-  MOTH_ALWAYS_INLINE void decode_span(const T* src, const std::uint8_t* has, float* dst, int n, float scale,
+  MOTH_ALWAYS_INLINE bool decode_span(const T* src, const std::uint8_t* has, float* dst, int n, float scale,
                                       Counts& c) const {
     const float lo = p_.min_depth, hi = p_.max_depth;
     constexpr float kMaxFloat = std::numeric_limits<float>::max();
@@ -378,6 +378,7 @@ class DepthToCloud {
       dst[u] = keep ? d : kNaN;
     }
     c.invalid += n - n_valid, c.out_of_range += n_valid - n_in_range, c.no_ray += n_in_range - n_keep;
+    return n_keep > 0;
   }
 #ifdef MOTH_SIMD_AVX2
   MOTH_TARGET_AVX2 static long long total(__m256i x) {
@@ -390,7 +391,7 @@ class DepthToCloud {
   // `decode_row` with AVX2 intrinsics for whole vectors of eight, then the portable loop for the
   // rest of the row: the same comparisons on the same values, so the same output and counts.
   template <bool kAllRays, class T>
-  MOTH_TARGET_AVX2 void decode_row_avx2(const T* src, const std::uint8_t* has, float* dst, float scale, Counts& c) const {
+  MOTH_TARGET_AVX2 bool decode_row_avx2(const T* src, const std::uint8_t* has, float* dst, float scale, Counts& c) const {
     const __m256 sc = _mm256_set1_ps(scale), lo = _mm256_set1_ps(p_.min_depth), hi = _mm256_set1_ps(p_.max_depth);
     const __m256 zero = _mm256_setzero_ps();
     const __m256 max_float = _mm256_set1_ps(std::numeric_limits<float>::max());
@@ -399,12 +400,24 @@ class DepthToCloud {
     __m256i n_valid = _mm256_setzero_si256(), n_in_range = n_valid, n_keep = n_valid;
     const std::size_t w = static_cast<std::size_t>(w_);
     std::size_t u = 0;
+    __m256 kept_any = _mm256_setzero_ps();
     for (; u + 8 <= w; u += 8) {
+      // Eight zeros (no return: the common invalid value, in long stretches) are eight invalid
+      // pixels: no comparisons.
       __m256 raw;
       if constexpr (std::is_same_v<T, float>) {
         raw = _mm256_loadu_ps(src + u);
+        if (_mm256_testz_si256(_mm256_castps_si256(raw), _mm256_castps_si256(raw))) {
+          _mm256_storeu_ps(dst + u, nan);
+          continue;
+        }
       } else {
-        raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src + u))));
+        const __m128i r = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + u));
+        if (_mm_testz_si128(r, r)) {
+          _mm256_storeu_ps(dst + u, nan);
+          continue;
+        }
+        raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(r));
       }
       const __m256 d = _mm256_mul_ps(raw, sc);
       const __m256 valid = _mm256_and_ps(_mm256_cmp_ps(d, zero, _CMP_GT_OQ), _mm256_cmp_ps(d, max_float, _CMP_LE_OQ));
@@ -421,33 +434,30 @@ class DepthToCloud {
       n_in_range = _mm256_sub_epi32(n_in_range, _mm256_castps_si256(in_range));
       if constexpr (!kAllRays) n_keep = _mm256_sub_epi32(n_keep, _mm256_castps_si256(keep));
       _mm256_storeu_ps(dst + u, _mm256_blendv_ps(nan, d, keep));
+      kept_any = _mm256_or_ps(kept_any, keep);
     }
     const long long nv = total(n_valid), nr = total(n_in_range), nk = kAllRays ? nr : total(n_keep);
     c.invalid += static_cast<long long>(u) - nv, c.out_of_range += nv - nr, c.no_ray += nr - nk;
+    bool kept = _mm256_movemask_ps(kept_any) != 0;
     if (u < w) {  // the rest: the portable loop on a sub-row
-      decode_span<kAllRays>(src + u, kAllRays ? nullptr : has + u, dst + u, static_cast<int>(w - u), scale, c);
+      kept |= decode_span<kAllRays>(src + u, kAllRays ? nullptr : has + u, dst + u, static_cast<int>(w - u), scale, c);
     }
+    return kept;
   }
 #endif
 
+  // Returns whether the row has a kept pixel.
   template <SimdIsa Isa, class T>
-  MOTH_ALWAYS_INLINE void decode_row(int v, const T* src, float* dst, float scale, Counts& c) const {
+  MOTH_ALWAYS_INLINE bool decode_row(int v, const T* src, float* dst, float scale, Counts& c) const {
     const std::size_t base = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_);
 #ifdef MOTH_SIMD_AVX2
     if constexpr (Isa == SimdIsa::kAvx2) {
-      if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0) {
-        decode_row_avx2<true>(src, nullptr, dst, scale, c);
-      } else {
-        decode_row_avx2<false>(src, has_dir_.data() + base, dst, scale, c);
-      }
-      return;
+      if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0) return decode_row_avx2<true>(src, nullptr, dst, scale, c);
+      return decode_row_avx2<false>(src, has_dir_.data() + base, dst, scale, c);
     }
 #endif
-    if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0) {
-      decode_span<true>(src, nullptr, dst, w_, scale, c);
-    } else {
-      decode_span<false>(src, has_dir_.data() + base, dst, w_, scale, c);
-    }
+    if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0) return decode_span<true>(src, nullptr, dst, w_, scale, c);
+    return decode_span<false>(src, has_dir_.data() + base, dst, w_, scale, c);
   }
 
   // Pass 1 without clustering: metres_ = the decoded, filtered image.
@@ -467,7 +477,7 @@ class DepthToCloud {
     Counts c;
     clusterer_.template label_runs<Isa>(
         w_, h_, p_.clustering,
-        [&](int v, float* dst) MOTH_LAMBDA_ALWAYS_INLINE { decode_row<Isa>(v, depth.row(v), dst, scale, c); },
+        [&](int v, float* dst) MOTH_LAMBDA_ALWAYS_INLINE { return decode_row<Isa>(v, depth.row(v), dst, scale, c); },
         InvalidDepths::kNaN);
     return c;
   }
