@@ -226,25 +226,35 @@ class VoxelDownsampler {
     for (std::size_t k = 0; k < m; ++k)
       bad |= int(!in_grid(x[k] * inv)) | int(!in_grid(y[k] * inv)) | int(!in_grid(z[k] * inv));
     if (bad != 0) check_block(x, y, z, m);
+    // Loops the compiler vectorises (voxel indices, fractions, voxel changes), then the serial
+    // prefix sums and the bit mask.
     const float* in[3] = {x, y, z};
+    std::uint32_t f[3][kBlock];
     for (int c = 0; c < 3; ++c) {
       q_[c][kPad - 1] = has_pending_ ? pending_q_[c] : kNoVoxel;  // point 0 may continue it
       std::int32_t* q = q_[c] + kPad;
-      std::uint32_t* e = e_[c];
+      std::uint32_t* fc = f[c];
       const float* v = in[c];
-      std::uint32_t sum = 0;
-      e[0] = 0;
       for (std::size_t k = 0; k < m; ++k) {
-        const float s = v[k] * inv;
-        q[k] = floor_int32(s);
-        sum += fraction(s, q[k]);
-        e[k + 1] = sum;
+        const float sk = v[k] * inv;
+        const std::int32_t qk = floor_int32(sk);
+        q[k] = qk;
+        fc[k] = fraction(sk, qk);
       }
     }
-    std::uint64_t starts = 0;
+    for (int c = 0; c < 3; ++c) {
+      std::uint32_t* e = e_[c];
+      const std::uint32_t* fc = f[c];
+      std::uint32_t sum = 0;
+      e[0] = 0;
+      for (std::size_t k = 0; k < m; ++k) e[k + 1] = sum += fc[k];
+    }
+    std::uint8_t differs[kBlock];
     const std::int32_t *qx = q_[0] + kPad, *qy = q_[1] + kPad, *qz = q_[2] + kPad;
     for (std::size_t k = 0; k < m; ++k)
-      starts |= std::uint64_t((qx[k] != qx[k - 1]) | (qy[k] != qy[k - 1]) | (qz[k] != qz[k - 1])) << k;
+      differs[k] = static_cast<std::uint8_t>((qx[k] != qx[k - 1]) | (qy[k] != qy[k - 1]) | (qz[k] != qz[k - 1]));
+    std::uint64_t starts = 0;
+    for (std::size_t k = 0; k < m; ++k) starts |= std::uint64_t{differs[k]} << k;
     starts_ = starts;
   }
 #ifdef MOTH_SIMD_AVX2
