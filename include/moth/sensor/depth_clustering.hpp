@@ -25,7 +25,11 @@
 ///    yet in one set, and the scan stops at the first join (usually the first pixel);
 /// 4. sets are numbered in raster order of their first run (= of their first pixel) and sized
 ///    by summing run lengths; small sets are dropped and each run gets its final label.
-/// The labels, numbering and sizes are exactly those of a per-pixel flood fill (the test oracle).
+/// With AVX2 (`label_runs<SimdIsa::kAvx2>`, `label(..., SimdIsa)`) steps 1 and 2 work on bit
+/// words instead: eight pixels at a time give their valid and joined-to-the-left bits, run
+/// starts and ends are word operations on them, and eight invalid pixels skip the join test.
+/// The labels, numbering and sizes are exactly those of a per-pixel flood fill (the test oracle),
+/// with either kernel.
 /// The per-pixel label image is written from the runs only when it is asked for (`label`,
 /// `labels`); `DepthToCloud` reads the runs. Measured on the simulated HoloLens 2 frames of
 /// `bm_depth_to_cloud` (Release, one shared core, best of 7 × 200 calls), `label` including the

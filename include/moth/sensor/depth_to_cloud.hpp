@@ -26,15 +26,19 @@
 /// pixel), re-decode their values from the input image (the same expression, so the same
 /// metres), back-project them with a structure-of-arrays direction table in blocks that
 /// vectorise and stream them into `VoxelDownsampler::add_points`. Without clustering, a decoded
-/// image is kept and its spans of kept pixels are streamed the same way. Measured with
-/// `bm_depth_to_cloud` (Release, one core of a shared, loaded machine, simulated HoloLens 2
-/// frames, clustering and downsampling on; the previous implementation — decoded image,
-/// per-pixel union–find, per-pixel voxel read-modify-write — in the same runs): AHAT 512×512
-/// 2.2–2.8 → 0.72–0.76 ms per frame (PCL pipeline 5.9–6.2 ms, so about 8× instead of 2.9×),
-/// long throw 320×288 1.8–2.0 → 0.84–0.90 ms (PCL 47–50 ms, about 55× instead of 26×). On
-/// processors with AVX2 the same code runs compiled for AVX2 (`DepthToCloudParams::simd`,
-/// core/simd.hpp; identical results, tested): AHAT 0.55 ms against PCL's 6.1 ms (11×), long
-/// throw 0.80 ms against 55 ms (69×), minimum of 5 runs.
+/// image is kept and its spans of kept pixels are streamed the same way.
+///
+/// On processors with AVX2 (`DepthToCloudParams::simd`, core/simd.hpp) the row decoding, the
+/// clusterer's run marking, the back-projection and the downsampler's block kernel run as AVX2
+/// code, with identical results (tested on random images against the portable code): runs of
+/// eight zero pixels skip the decoding comparisons, rows without a valid pixel skip the
+/// clusterer, and where the frame's points are provably inside the downsampling grid
+/// (|p − t| ≤ max_depth · max |direction|) the world points go from registers straight into the
+/// downsampler. Measured with `bm_depth_to_cloud` (Release, one core of a shared, loaded
+/// machine, simulated HoloLens 2 frames, clustering and 5 cm / 10 cm downsampling on, minimum
+/// of 5 repetitions, PCL pipeline in the same runs): AHAT 512×512 0.285–0.293 ms against PCL's
+/// 5.86–5.96 ms (20.4–20.6×; the per-pixel first version 2.2–2.8 ms, 2.9×), long throw
+/// 320×288 0.56 ms against 45 ms (80×). The portable code alone: AHAT 0.61 ms.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

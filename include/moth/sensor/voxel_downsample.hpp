@@ -7,14 +7,22 @@
 /// reused across calls (the grid is aligned with the cloud's frame, so clouds of consecutive
 /// frames in the world frame share voxels).
 ///
+/// Sums. A point's position inside its voxel, s − floor(s) with s = coordinate / voxel_size, is
+/// summed per voxel in fixed point (23 fraction bits, exact for |s| ≥ 1); the centroid is
+/// (floor(s) + mean fraction) · voxel_size, within 1e-6 m of the exact double-precision
+/// centroid at the scales of depth sensors (tested against it). Integer sums do not depend on
+/// their order, so every way of adding points below gives the same centroids, bit for bit.
+///
 /// Producers with points in arrays (`DepthToCloud`, one span of a depth row at a time) use
-/// `add_points`: per block of `kBlock` points the grid check and the voxel indices are computed
-/// in loops the compiler vectorises, then consecutive points of one voxel (neighbouring pixels
-/// usually share one) are summed in registers and added to the voxel's accumulator once per
-/// stretch, instead of one hash-table look-up and read-modify-write per point. Centroids,
-/// their order and `points_in_voxel` are those of `add`, except for the summation order: a
-/// stretch is summed first (in double), then added to the voxel's sum — differences are at
-/// the level of double rounding, far below a float's resolution.
+/// `add_points`: per block of `kBlock` points the grid check, the voxel indices, the fractions
+/// and their prefix sums are computed without branches (portable loops the compiler
+/// vectorises, or AVX2 intrinsics), and the voxel changes between consecutive points become a
+/// bit mask. Each stretch of consecutive points in one voxel (neighbouring pixels usually
+/// share one) is then added to its accumulator once, as a difference of prefix sums, instead of
+/// one hash-table look-up and read-modify-write per point; a direct-mapped cache of 512 recent
+/// voxels (unique within any 8 × 8 × 8 voxels) answers most look-ups before the hash table. A
+/// stretch that the next block (or the producer's next span) continues is added once.
+/// `add_block_unchecked_avx2` takes points straight from a producer's AVX2 registers.
 
 #include <Eigen/Core>
 #include <algorithm>
