@@ -517,11 +517,24 @@ Image<T> random_image(std::mt19937& rng, int w, int h, float units_per_metre) {
   std::normal_distribution<float> N(0.0f, 1.0f);
   constexpr float kInf = std::numeric_limits<float>::infinity();
   const float bad[7] = {0.0f, std::numeric_limits<float>::quiet_NaN(), kInf, -kInf, -1.0f, 0.05f, 8.0f};
+  // No returns in blocks, as a sensor gives them (zeros; whole rows and long stretches, which
+  // the AVX2 decoding and the clusterer skip).
+  Image<std::uint8_t> no_return(w, h, 0);
+  const int blocks = static_cast<int>(rng() % 4);
+  for (int k = 0; k < blocks; ++k) {
+    const bool full_rows = rng() % 2 == 0;
+    const int u0 = full_rows ? 0 : static_cast<int>(rng() % unsigned(w));
+    const int u1 = full_rows ? w : std::min(w, u0 + 1 + static_cast<int>(rng() % 40));
+    const int v0 = static_cast<int>(rng() % unsigned(h)), v1 = std::min(h, v0 + 1 + static_cast<int>(rng() % 8));
+    for (int v = v0; v < v1; ++v)
+      for (int u = u0; u < u1; ++u) no_return(u, v) = 1;
+  }
   Image<T> img(w, h);
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       float d = m(u, v) + noise * N(rng);
       if (U01(rng) < holes) d = bad[rng() % 7];
+      if (no_return(u, v) != 0) d = 0.0f;
       if constexpr (std::is_same_v<T, float>) {
         img(u, v) = d * units_per_metre;
       } else {
@@ -591,6 +604,9 @@ void run_random_trials(std::uint32_t seed, int trials) {
     EXPECT_TRUE(baseline.no_return_directions == out.no_return_directions) << what << ": baseline code";
     EXPECT_EQ(baseline.kept, out.kept) << what;
     EXPECT_EQ(baseline.clustered_out, out.clustered_out) << what;
+    EXPECT_EQ(baseline.invalid, out.invalid) << what;
+    EXPECT_EQ(baseline.out_of_range, out.out_of_range) << what;
+    EXPECT_EQ(baseline.no_ray, out.no_ray) << what;
     stage.convert(img.view(), pose, out);  // a reused output and stage give the same again
     expect_matches_reference(out, reference_convert(pin, p, img, pose), what + " again");
     // A ray table with holes: pixels without a ray.
