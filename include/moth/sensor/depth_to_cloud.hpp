@@ -550,16 +550,22 @@ class DepthToCloud {
       oz = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r20, sx), _mm256_mul_ps(r21, sy)), _mm256_mul_ps(r22, sz)), tz);
     }
   };
+  template <class V>
+  MOTH_TARGET_AVX2 WorldPointsAvx2<V> world_points_source(const V* values, float scale, std::size_t i0,
+                                                          const Transform& x) const {
+    return WorldPointsAvx2<V>{values, dx_.data() + i0, dy_.data() + i0, dz_.data() + i0,
+                              _mm256_set1_ps(scale), _mm256_set1_ps(x.r00), _mm256_set1_ps(x.r01),
+                              _mm256_set1_ps(x.r02), _mm256_set1_ps(x.r10), _mm256_set1_ps(x.r11),
+                              _mm256_set1_ps(x.r12), _mm256_set1_ps(x.r20), _mm256_set1_ps(x.r21),
+                              _mm256_set1_ps(x.r22), _mm256_set1_ps(x.tx), _mm256_set1_ps(x.ty),
+                              _mm256_set1_ps(x.tz)};
+  }
   // Pixels i0 .. i0 + count − 1 (one span of a row, values from `values`) into the downsampler,
   // in blocks of VoxelDownsampler::kBlock, the points never leaving registers.
   template <class V>
   MOTH_TARGET_AVX2 void downsample_span_avx2(const V* values, float scale, std::size_t i0, std::size_t count,
                                              const Transform& x) {
-    WorldPointsAvx2<V> src{values, dx_.data() + i0, dy_.data() + i0, dz_.data() + i0,
-                           _mm256_set1_ps(scale), _mm256_set1_ps(x.r00), _mm256_set1_ps(x.r01), _mm256_set1_ps(x.r02),
-                           _mm256_set1_ps(x.r10), _mm256_set1_ps(x.r11), _mm256_set1_ps(x.r12), _mm256_set1_ps(x.r20),
-                           _mm256_set1_ps(x.r21), _mm256_set1_ps(x.r22), _mm256_set1_ps(x.tx), _mm256_set1_ps(x.ty),
-                           _mm256_set1_ps(x.tz)};
+    WorldPointsAvx2<V> src = world_points_source(values, scale, i0, x);
     constexpr std::size_t kBlock = VoxelDownsampler::kBlock;
     for (std::size_t k0 = 0; k0 < count; k0 += kBlock) {
       const std::size_t m = count - k0 < kBlock ? count - k0 : kBlock;
@@ -571,33 +577,12 @@ class DepthToCloud {
   template <class V>
   MOTH_TARGET_AVX2 std::size_t world_points_avx2(const V* values, float scale, std::size_t i0, std::size_t count,
                                                  const Transform& x, float* ox, float* oy, float* oz) const {
-    const float* dx = dx_.data() + i0;
-    const float* dy = dy_.data() + i0;
-    const float* dz = dz_.data() + i0;
-    const __m256 r00 = _mm256_set1_ps(x.r00), r01 = _mm256_set1_ps(x.r01), r02 = _mm256_set1_ps(x.r02);
-    const __m256 r10 = _mm256_set1_ps(x.r10), r11 = _mm256_set1_ps(x.r11), r12 = _mm256_set1_ps(x.r12);
-    const __m256 r20 = _mm256_set1_ps(x.r20), r21 = _mm256_set1_ps(x.r21), r22 = _mm256_set1_ps(x.r22);
-    const __m256 tx = _mm256_set1_ps(x.tx), ty = _mm256_set1_ps(x.ty), tz = _mm256_set1_ps(x.tz);
-    const __m256 sc = _mm256_set1_ps(scale);
+    const WorldPointsAvx2<V> src = world_points_source(values, scale, i0, x);
     std::size_t k = 0;
     for (; k + 8 <= count; k += 8) {
-      __m256 raw;
-      if constexpr (std::is_same_v<V, float>) {
-        raw = _mm256_loadu_ps(values + k);
-      } else {
-        raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(values + k))));
-      }
-      const __m256 d = _mm256_mul_ps(raw, sc);
-      const __m256 sx = _mm256_mul_ps(_mm256_loadu_ps(dx + k), d);
-      const __m256 sy = _mm256_mul_ps(_mm256_loadu_ps(dy + k), d);
-      const __m256 sz = _mm256_mul_ps(_mm256_loadu_ps(dz + k), d);
-      // ((r0 · sx + r1 · sy) + r2 · sz) + t, as the scalar expression associates.
-      const __m256 wx = _mm256_add_ps(_mm256_mul_ps(r00, sx), _mm256_mul_ps(r01, sy));
-      const __m256 wy = _mm256_add_ps(_mm256_mul_ps(r10, sx), _mm256_mul_ps(r11, sy));
-      const __m256 wz = _mm256_add_ps(_mm256_mul_ps(r20, sx), _mm256_mul_ps(r21, sy));
-      _mm256_storeu_ps(ox + k, _mm256_add_ps(_mm256_add_ps(wx, _mm256_mul_ps(r02, sz)), tx));
-      _mm256_storeu_ps(oy + k, _mm256_add_ps(_mm256_add_ps(wy, _mm256_mul_ps(r12, sz)), ty));
-      _mm256_storeu_ps(oz + k, _mm256_add_ps(_mm256_add_ps(wz, _mm256_mul_ps(r22, sz)), tz));
+      __m256 wx, wy, wz;
+      src.full(k, wx, wy, wz);
+      _mm256_storeu_ps(ox + k, wx), _mm256_storeu_ps(oy + k, wy), _mm256_storeu_ps(oz + k, wz);
     }
     return k;
   }
