@@ -39,6 +39,7 @@
 #include "moth/core/inline.hpp"
 #include "moth/core/point_cloud.hpp"
 #include "moth/core/simd.hpp"
+#include "moth/geometry/voxel_key.hpp"
 
 namespace moth {
 
@@ -82,7 +83,7 @@ class VoxelDownsampler {
     const float sx = p.x() * inv_, sy = p.y() * inv_, sz = p.z() * inv_;
     if (!(in_grid(sx) && in_grid(sy) && in_grid(sz))) out_of_grid(added_, p, voxel_);
     if (has_pending_) flush_pending();  // keeps the first-seen order of the voxels
-    const std::int32_t qx = floor_int32(sx), qy = floor_int32(sy), qz = floor_int32(sz);
+    const std::int32_t qx = detail::floor_to_int(sx), qy = detail::floor_to_int(sy), qz = detail::floor_to_int(sz);
     Accumulator& a = acc_[acc_index(qx, qy, qz)];
     a.fx += fraction(sx, qx), a.fy += fraction(sy, qy), a.fz += fraction(sz, qz);
     ++a.n;
@@ -175,11 +176,6 @@ class VoxelDownsampler {
   [[nodiscard]] static bool in_grid(float s) noexcept {
     return std::abs(s) < static_cast<float>(kMaxVoxelIndex);  // false for NaN and ±inf
   }
-  // floor() in 32 bits for |s| < 2^20 (vectorises).
-  [[nodiscard]] static std::int32_t floor_int32(float s) noexcept {
-    const auto q = static_cast<std::int32_t>(s);
-    return q - static_cast<std::int32_t>(s < static_cast<float>(q));
-  }
   // (s − q) · 2^23, truncated; q = floor(s). Exact in float: s − q by Sterbenz for |s| ≥ 1, the
   // scaling by a power of two.
   [[nodiscard]] static std::uint32_t fraction(float s, std::int32_t q) noexcept {
@@ -245,7 +241,7 @@ class VoxelDownsampler {
       const float* v = in[c];
       for (std::size_t k = 0; k < m; ++k) {
         const float sk = v[k] * inv;
-        const std::int32_t qk = floor_int32(sk);
+        const std::int32_t qk = detail::floor_to_int(sk);
         q[k] = qk;
         fc[k] = fraction(sk, qk);
       }
