@@ -222,7 +222,7 @@ class DepthToCloud {
     // Values beyond 10 × max_depth are out of range: they are counted (a pass of its own) only
     // when more than half of the valid values are out of range.
     if (valid >= 100 && 2 * c.out_of_range > valid) {
-      const long long huge = count_huge(depth, scale);
+      const long long huge = count_huge<Isa>(depth, scale);
       if (2 * huge > valid) unit_mismatch(depth, scale, kIsFloat, huge, valid);
     }
 
@@ -588,20 +588,37 @@ class DepthToCloud {
   }
 #endif
 
-  // Valid values beyond 10 × max_depth (a sign of a unit mismatch).
+  // Valid values beyond 10 × max_depth (a sign of a unit mismatch): a branch-free pass the
+  // compiler vectorises (for AVX2 in `count_huge_avx2`).
+  template <SimdIsa Isa, class T>
+  [[nodiscard]] long long count_huge(ImageView<const T> depth, float scale) const {
+#ifdef MOTH_SIMD_AVX2
+    if constexpr (Isa == SimdIsa::kAvx2) return count_huge_avx2(depth, scale);
+#endif
+    return count_huge_rows(depth, scale);
+  }
   template <class T>
-  [[gnu::cold]] long long count_huge(ImageView<const T> depth, float scale) const {
-    const float huge = 10.0f * p_.max_depth;
+  MOTH_ALWAYS_INLINE long long count_huge_rows(ImageView<const T> depth, float scale) const {
+    const float huge = 10.0f * p_.max_depth;  // > 0, so d > huge means d > 0
+    constexpr float kMaxFloat = std::numeric_limits<float>::max();
     long long n = 0;
     for (int v = 0; v < h_; ++v) {
       const T* row = depth.row(v);
+      int in_row = 0;
       for (int u = 0; u < w_; ++u) {
         const float d = static_cast<float>(row[u]) * scale;
-        n += is_valid(d) && d > huge ? 1 : 0;
+        in_row += int(d > huge) & int(d <= kMaxFloat);
       }
+      n += in_row;
     }
     return n;
   }
+#ifdef MOTH_SIMD_AVX2
+  template <class T>
+  MOTH_TARGET_AVX2 long long count_huge_avx2(ImageView<const T> depth, float scale) const {
+    return count_huge_rows(depth, scale);
+  }
+#endif
 
   template <class T>
   [[noreturn, gnu::cold]] void unit_mismatch(ImageView<const T> depth, float scale, bool is_float, long long huge,
