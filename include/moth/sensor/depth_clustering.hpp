@@ -57,14 +57,15 @@ namespace moth {
 
 /// Parameters of `DepthClusterer`.
 struct DepthClusterParams {
-  float max_jump = 0.05f;        ///< Absolute depth step that still joins neighbours, m, finite, ≥ 0.
+  float max_jump = 0.05f;  ///< Absolute depth step that still joins neighbours, m, finite, ≥ 0.
   float relative_jump = 0.03f;   ///< Depth step as a fraction of the nearer depth, in [0, 1].
   int min_cluster_pixels = 30;   ///< Clusters with fewer pixels are dropped, ≥ 1.
   bool eight_connected = false;  ///< Join diagonal neighbours too.
 
   /// Throws `InvalidArgument` naming the first field out of its range.
   void validate() const {
-    require_in_range("DepthClusterParams.max_jump", max_jump, 0.0f, std::numeric_limits<float>::max());
+    require_in_range("DepthClusterParams.max_jump", max_jump, 0.0f,
+                     std::numeric_limits<float>::max());
     require_in_range("DepthClusterParams.relative_jump", relative_jump, 0.0f, 1.0f);
     require_in_range("DepthClusterParams.min_cluster_pixels", min_cluster_pixels, 1,
                      std::numeric_limits<int>::max());
@@ -119,15 +120,17 @@ class DepthClusterer {
   /// (v = 0, 1, ... in order; it writes the `width` depths of row v, metres, to `dst`), so a
   /// caller can decode and filter pixels in the same pass. With `InvalidDepths::kNaN` the source
   /// promises NaN for every invalid pixel, which saves a pass per row. A source that returns
-  /// `bool` may return false for a row without a valid pixel, which is then skipped. Fills `runs()` and the
-  /// counts; the label image is written only when `labels()` is called. Throws
+  /// `bool` may return false for a row without a valid pixel, which is then skipped. Fills `runs()`
+  /// and the counts; the label image is written only when `labels()` is called. Throws
   /// `InvalidArgument` for invalid `params` or a negative size. `Isa == SimdIsa::kAvx2` runs the
   /// per-row marking and run extraction as AVX2 code (the caller checks `simd_isa_available`).
   template <SimdIsa Isa = SimdIsa::kScalar, class RowSource>
-  MOTH_ALWAYS_INLINE void label_runs(int width, int height, const DepthClusterParams& params, RowSource&& row_source,
-                  InvalidDepths invalid = InvalidDepths::kAny) {
+  MOTH_ALWAYS_INLINE void label_runs(int width, int height, const DepthClusterParams& params,
+                                     RowSource&& row_source,
+                                     InvalidDepths invalid = InvalidDepths::kAny) {
     params.validate();
-    if (width < 0 || height < 0) raise_invalid("DepthClusterer: image size ", width, "x", height, " is negative");
+    if (width < 0 || height < 0)
+      raise_invalid("DepthClusterer: image size ", width, "x", height, " is negative");
     prepare(width, height);
     if (width == 0 || height == 0) return;
     const std::size_t w = static_cast<std::size_t>(width);
@@ -228,7 +231,8 @@ class DepthClusterer {
     }
     // Only [0, w) is written per row: the padding after it must be zero for this size.
     std::fill(flags_.begin() + static_cast<std::ptrdiff_t>(w), flags_.end(), 0);
-    if (labels_.width() != width || labels_.height() != height) labels_ = Image<std::int32_t>(width, height, 0);
+    if (labels_.width() != width || labels_.height() != height)
+      labels_ = Image<std::int32_t>(width, height, 0);
     runs_.clear();
     parent_.clear();
     sizes_.clear();
@@ -242,7 +246,8 @@ class DepthClusterer {
   // kStart / kEnd bits of the row's runs: u starts a run when it is valid and not joined to
   // u − 1, ends one when it is valid and not joined to u + 1. Branch-free loops the compiler
   // vectorises; join[] is 32-bit so that no loop mixes lane widths until the final byte.
-  MOTH_ALWAYS_INLINE void flag_row(float* d, std::size_t w, const DepthClusterParams& params, bool sanitise) {
+  MOTH_ALWAYS_INLINE void flag_row(float* d, std::size_t w, const DepthClusterParams& params,
+                                   bool sanitise) {
     constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
     if (sanitise) {
       for (std::size_t u = 0; u < w; ++u) d[u] = valid(d[u]) ? d[u] : kNaN;
@@ -253,7 +258,7 @@ class DepthClusterer {
     join[w] = 0;
     std::int32_t* f = flags_.data();
     for (std::size_t u = 0; u < w; ++u) {
-      const std::int32_t ok = int(d[u] == d[u]);  // not NaN
+      const std::int32_t ok = int(d[u] == d[u]);                      // not NaN
       f[u] = (ok & (join[u] ^ 1)) | ((ok & (join[u + 1] ^ 1)) << 1);  // kStart | kEnd
     }
   }
@@ -284,18 +289,21 @@ class DepthClusterer {
   // (valid, not joined left) and ends (valid, not joined right) follow with word operations;
   // the k-th start and the k-th end of a row belong to its k-th run. The same comparisons as
   // `flag_row` and `joins` (min/max as `a < b ? a : b`), so the same runs.
-  MOTH_TARGET_AVX2 void runs_of_row_avx2(float* d, int v, std::size_t w, const DepthClusterParams& params,
-                                         bool sanitise) {
+  MOTH_TARGET_AVX2 void runs_of_row_avx2(float* d, int v, std::size_t w,
+                                         const DepthClusterParams& params, bool sanitise) {
     const __m256 nan = _mm256_set1_ps(std::numeric_limits<float>::quiet_NaN());
     if (sanitise) {  // own pass: the join loop reads d[u − 1], which an in-place pass just wrote
-      const __m256 zero = _mm256_setzero_ps(), inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+      const __m256 zero = _mm256_setzero_ps(),
+                   inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
       for (std::size_t u = 0; u < w; u += 8) {  // the padding past w is NaN and stays NaN
         const __m256 x = _mm256_loadu_ps(d + u);
-        const __m256 ok = _mm256_and_ps(_mm256_cmp_ps(x, zero, _CMP_GT_OQ), _mm256_cmp_ps(x, inf, _CMP_LT_OQ));
+        const __m256 ok =
+            _mm256_and_ps(_mm256_cmp_ps(x, zero, _CMP_GT_OQ), _mm256_cmp_ps(x, inf, _CMP_LT_OQ));
         _mm256_storeu_ps(d + u, _mm256_blendv_ps(nan, x, ok));
       }
     }
-    const __m256 max_jump = _mm256_set1_ps(params.max_jump), rel = _mm256_set1_ps(params.relative_jump);
+    const __m256 max_jump = _mm256_set1_ps(params.max_jump),
+                 rel = _mm256_set1_ps(params.relative_jump);
     const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
     const std::size_t words = (w + 63) / 64;
     std::uint64_t* valid = valid_words_.data();
@@ -310,7 +318,8 @@ class DepthClusterer {
         if (ok == 0) continue;  // no valid pixel, so no join either (invalid stretches are long)
         const __m256 b = _mm256_loadu_ps(d + u - 1);
         const __m256 jump = _mm256_max_ps(_mm256_mul_ps(rel, _mm256_min_ps(a, b)), max_jump);
-        const __m256 joined = _mm256_cmp_ps(_mm256_and_ps(_mm256_sub_ps(a, b), abs_mask), jump, _CMP_LE_OQ);
+        const __m256 joined =
+            _mm256_cmp_ps(_mm256_and_ps(_mm256_sub_ps(a, b), abs_mask), jump, _CMP_LE_OQ);
         const unsigned shift = static_cast<unsigned>(u - 64 * i);
         vw |= static_cast<std::uint64_t>(ok) << shift;
         jw |= static_cast<std::uint64_t>(_mm256_movemask_ps(joined)) << shift;
@@ -338,8 +347,9 @@ class DepthClusterer {
 
   // Whether pixel u of the current row `d` joins pixel u + shift of the previous row `p` for
   // some u in [lo, hi). Scalar with an early exit: the first pixel usually joins.
-  [[nodiscard]] static bool any_join(const float* d, const float* p, std::int32_t shift, std::int32_t lo,
-                                     std::int32_t hi, float max_jump, float rel) noexcept {
+  [[nodiscard]] static bool any_join(const float* d, const float* p, std::int32_t shift,
+                                     std::int32_t lo, std::int32_t hi, float max_jump,
+                                     float rel) noexcept {
     for (std::int32_t u = lo; u < hi; ++u)
       if (joins(d[u], p[u + shift], max_jump, rel) != 0) return true;
     return false;
@@ -348,8 +358,8 @@ class DepthClusterer {
   // Step 3: unites each run of this row [first, last) with the overlapping runs of the previous
   // row [pfirst, plast) that it touches through a vertical (or diagonal) join. Rows are
   // sanitised (invalid = NaN, see `flag_row`).
-  void unite_rows(const float* d, const float* p, std::size_t first, std::size_t last, std::size_t pfirst,
-                  std::size_t plast, const DepthClusterParams& params) {
+  void unite_rows(const float* d, const float* p, std::size_t first, std::size_t last,
+                  std::size_t pfirst, std::size_t plast, const DepthClusterParams& params) {
     const bool eight = params.eight_connected;
     const float max_jump = params.max_jump, rel = params.relative_jump;
     const std::int32_t reach = eight ? 1 : 0;  // a pixel touches the row above within ±reach
@@ -372,7 +382,8 @@ class DepthClusterer {
           const std::int32_t lhi = a.end < b.end + 1 ? a.end : b.end + 1;
           const std::int32_t rlo = a.begin > b.begin - 1 ? a.begin : b.begin - 1;
           const std::int32_t rhi = a.end < b.end - 1 ? a.end : b.end - 1;
-          joined = any_join(d, p, -1, llo, lhi, max_jump, rel) || any_join(d, p, 1, rlo, rhi, max_jump, rel);
+          joined = any_join(d, p, -1, llo, lhi, max_jump, rel) ||
+                   any_join(d, p, 1, rlo, rhi, max_jump, rel);
         }
         if (!joined) continue;
         // Roots are the smallest run index of their set.
@@ -427,7 +438,8 @@ class DepthClusterer {
       remap_[s] = static_cast<std::int32_t>(sizes_.size());
     }
     kept_ = kept;
-    for (std::size_t k = 0; k < n; ++k) runs_[k].label = remap_[static_cast<std::size_t>(set_id_[k])];
+    for (std::size_t k = 0; k < n; ++k)
+      runs_[k].label = remap_[static_cast<std::size_t>(set_id_[k])];
   }
 
   // The label image from the runs (const: a cache of the runs, see `labels`).
@@ -449,16 +461,16 @@ class DepthClusterer {
   mutable Image<std::int32_t> labels_;
   mutable bool labels_stale_ = false;
   std::vector<DepthRun> runs_;
-  std::vector<std::int32_t> parent_;             // per run; roots are the smallest run of their set
-  std::vector<std::int32_t> set_id_;             // per run: provisional set number
+  std::vector<std::int32_t> parent_;  // per run; roots are the smallest run of their set
+  std::vector<std::int32_t> set_id_;  // per run: provisional set number
   std::vector<std::int32_t> sizes_;
   std::vector<std::int32_t> provisional_sizes_;  // per set, before dropping small ones
   std::vector<std::int32_t> remap_;              // provisional set -> label (0 = dropped)
-  std::vector<float> row_a_, row_b_;             // NaN, the current / previous row (m, invalid = NaN), NaN
-  std::vector<std::int32_t> flags_;              // per pixel of the row: kStart | kEnd
-  std::vector<std::int32_t> join_;               // per pixel of the row: joined to u − 1
-  std::vector<std::uint64_t> valid_words_;       // AVX2 kernel, per 64 pixels of the row: bit = valid
-  std::vector<std::uint64_t> join_words_;        // ... bit = joined to u − 1
+  std::vector<float> row_a_, row_b_;  // NaN, the current / previous row (m, invalid = NaN), NaN
+  std::vector<std::int32_t> flags_;   // per pixel of the row: kStart | kEnd
+  std::vector<std::int32_t> join_;    // per pixel of the row: joined to u − 1
+  std::vector<std::uint64_t> valid_words_;  // AVX2 kernel, per 64 pixels of the row: bit = valid
+  std::vector<std::uint64_t> join_words_;   // ... bit = joined to u − 1
   std::size_t valid_ = 0;
   std::size_t kept_ = 0;
 };

@@ -56,8 +56,8 @@
 #include "moth/core/error.hpp"
 #include "moth/core/image_view.hpp"
 #include "moth/core/inline.hpp"
-#include "moth/core/simd.hpp"
 #include "moth/core/point_cloud.hpp"
+#include "moth/core/simd.hpp"
 #include "moth/geometry/transform.hpp"
 #include "moth/sensor/camera_model.hpp"
 #include "moth/sensor/depth_clustering.hpp"
@@ -74,15 +74,17 @@ enum class DepthEncoding : std::uint8_t {
 /// Parameters of `DepthToCloud`.
 struct DepthToCloudParams {
   DepthEncoding encoding = DepthEncoding::kRadial;  ///< What pixel values measure.
-  double depth_scale = 0.001;  ///< Metres per unit of `uint16_t` images (0.001 = millimetres), finite, > 0.
-  double float_scale = 1.0;    ///< Metres per unit of `float` images, finite, > 0.
-  float min_depth = 0.2f;      ///< Smallest kept decoded value, m, in [0, max_depth).
-  float max_depth = 6.0f;      ///< Largest kept decoded value, m, finite.
-  bool cluster = true;         ///< Drop small image-space clusters (flying pixels, specks).
+  double depth_scale =
+      0.001;  ///< Metres per unit of `uint16_t` images (0.001 = millimetres), finite, > 0.
+  double float_scale = 1.0;       ///< Metres per unit of `float` images, finite, > 0.
+  float min_depth = 0.2f;         ///< Smallest kept decoded value, m, in [0, max_depth).
+  float max_depth = 6.0f;         ///< Largest kept decoded value, m, finite.
+  bool cluster = true;            ///< Drop small image-space clusters (flying pixels, specks).
   DepthClusterParams clustering;  ///< Used when `cluster`.
-  float downsample_voxel = 0.0f;  ///< Voxel edge for centroid downsampling, m, in [0, 1000]; 0 = off.
-  int no_return_stride = 0;    ///< ≥ 0; k > 0: pixels (u, v) with u, v multiples of k and no return
-                               ///< give world-frame unit directions; 0 = off.
+  float downsample_voxel =
+      0.0f;                  ///< Voxel edge for centroid downsampling, m, in [0, 1000]; 0 = off.
+  int no_return_stride = 0;  ///< ≥ 0; k > 0: pixels (u, v) with u, v multiples of k and no return
+                             ///< give world-frame unit directions; 0 = off.
   /// Run the per-pixel loops as AVX2 code on processors that have it (core/simd.hpp; the
   /// results are identical, tested); false keeps the baseline (SSE2) code.
   bool simd = true;
@@ -94,7 +96,8 @@ struct DepthToCloudParams {
     require_finite("DepthToCloudParams.max_depth", max_depth);
     require_in_range("DepthToCloudParams.min_depth", min_depth, 0.0f, std::max(0.0f, max_depth));
     if (!(max_depth > min_depth)) {
-      raise_invalid("DepthToCloudParams.max_depth = ", max_depth, " must be > min_depth = ", min_depth);
+      raise_invalid("DepthToCloudParams.max_depth = ", max_depth,
+                    " must be > min_depth = ", min_depth);
     }
     clustering.validate();
     require_in_range("DepthToCloudParams.downsample_voxel", downsample_voxel, 0.0f, 1000.0f);
@@ -107,9 +110,9 @@ struct DepthCloud {
   Cloud3f points;                ///< World frame, m.
   Cloud3f no_return_directions;  ///< World-frame unit vectors of sampled pixels without a return.
   Eigen::Vector3f origin = Eigen::Vector3f::Zero();  ///< Sensor origin in the world frame, m.
-  int pixels = 0;         ///< Pixels in the image.
-  int invalid = 0;        ///< 0, NaN, ±inf or negative.
-  int out_of_range = 0;   ///< Valid but outside [min_depth, max_depth].
+  int pixels = 0;                                    ///< Pixels in the image.
+  int invalid = 0;                                   ///< 0, NaN, ±inf or negative.
+  int out_of_range = 0;                              ///< Valid but outside [min_depth, max_depth].
   int clustered_out = 0;  ///< In range, in a cluster smaller than `min_cluster_pixels`.
   int no_ray = 0;         ///< In range, but the camera has no ray for the pixel.
   int kept = 0;           ///< Pixels that became points (before downsampling).
@@ -139,7 +142,8 @@ class DepthToCloud {
     has_dir_.resize(n);
     for (int v = 0; v < h_; ++v) {
       for (int u = 0; u < w_; ++u) {
-        const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(u);
+        const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) +
+                              static_cast<std::size_t>(u);
         const Eigen::Vector3f ray = camera_.ray(u, v);
         Eigen::Vector3f d = Eigen::Vector3f::Zero();
         if (ray.allFinite() && ray.squaredNorm() > 0.5f) {
@@ -175,7 +179,7 @@ class DepthToCloud {
   /// 10 × max_depth — a likely unit mismatch (naming the likely unit and the scale to set);
   /// `out` is unchanged when it throws. An empty or all-invalid image gives an empty cloud.
   template <class T>
-    requires DepthPixel<T>
+  requires DepthPixel<T>
   void convert(ImageView<const T> depth, const Rigid3d& T_world_sensor, DepthCloud& out) {
 #ifdef MOTH_SIMD_AVX2
     if (p_.simd && simd_isa_available(SimdIsa::kAvx2)) {
@@ -189,7 +193,7 @@ class DepthToCloud {
   /// Converts one frame into a new `DepthCloud` (allocates; prefer `convert` with a reused
   /// output per frame).
   template <class T>
-    requires DepthPixel<T>
+  requires DepthPixel<T>
   [[nodiscard]] DepthCloud operator()(ImageView<const T> depth, const Rigid3d& T_world_sensor) {
     DepthCloud out;
     convert(depth, T_world_sensor, out);
@@ -201,17 +205,19 @@ class DepthToCloud {
   // The same code compiled for AVX2: `convert_impl` and the loops it calls are forced inline, so
   // the compiler vectorises them eight floats wide here (and four wide in the baseline copy).
   template <class T>
-  MOTH_TARGET_AVX2 void convert_avx2(ImageView<const T> depth, const Rigid3d& T_world_sensor, DepthCloud& out) {
+  MOTH_TARGET_AVX2 void convert_avx2(ImageView<const T> depth, const Rigid3d& T_world_sensor,
+                                     DepthCloud& out) {
     convert_impl<SimdIsa::kAvx2>(depth, T_world_sensor, out);
   }
 #endif
 
   // Isa = kAvx2 only from convert_avx2: the downsampler's AVX2 block kernel.
   template <SimdIsa Isa, class T>
-  MOTH_ALWAYS_INLINE void convert_impl(ImageView<const T> depth, const Rigid3d& T_world_sensor, DepthCloud& out) {
+  MOTH_ALWAYS_INLINE void convert_impl(ImageView<const T> depth, const Rigid3d& T_world_sensor,
+                                       DepthCloud& out) {
     if (depth.width() != w_ || depth.height() != h_) {
-      raise_invalid("DepthToCloud: depth image is ", depth.width(), "x", depth.height(), " but the camera is ", w_,
-                    "x", h_);
+      raise_invalid("DepthToCloud: depth image is ", depth.width(), "x", depth.height(),
+                    " but the camera is ", w_, "x", h_);
     }
     require_valid_rigid("DepthToCloud: T_world_sensor", T_world_sensor);
     constexpr bool kIsFloat = std::is_same_v<T, float>;
@@ -251,7 +257,8 @@ class DepthToCloud {
     std::size_t n = 0;
     auto emit = [&](const auto* values, float value_scale, int v, std::int32_t begin,
                     std::int32_t end) MOTH_LAMBDA_ALWAYS_INLINE {
-      const std::size_t i0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(begin);
+      const std::size_t i0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) +
+                             static_cast<std::size_t>(begin);
       const std::size_t count = static_cast<std::size_t>(end - begin);
       constexpr std::size_t kBlock = VoxelDownsampler::kBlock;
       for (std::size_t k0 = 0; k0 < count; k0 += kBlock) {
@@ -272,9 +279,11 @@ class DepthToCloud {
     // when every kept point is provably within the grid: |p − t| ≤ max_depth · max |direction|.
     [[maybe_unused]] bool fused = false;
     if constexpr (Isa == SimdIsa::kAvx2) {
-      const double reach = static_cast<double>(T_world_sensor.translation().cwiseAbs().maxCoeff()) +
-                           1.01 * static_cast<double>(p_.max_depth) * static_cast<double>(max_dir_norm_);
-      fused = downsample && reach / static_cast<double>(p_.downsample_voxel) < 0.99 * static_cast<double>(VoxelDownsampler::kMaxVoxelIndex) - 2.0;
+      const double reach =
+          static_cast<double>(T_world_sensor.translation().cwiseAbs().maxCoeff()) +
+          1.01 * static_cast<double>(p_.max_depth) * static_cast<double>(max_dir_norm_);
+      fused = downsample && reach / static_cast<double>(p_.downsample_voxel) <
+                                0.99 * static_cast<double>(VoxelDownsampler::kMaxVoxelIndex) - 2.0;
     }
     if (p_.cluster) {
       out.clustered_out = static_cast<int>(clusterer_.dropped_pixels());
@@ -288,12 +297,15 @@ class DepthToCloud {
         }
         const std::int32_t v = runs[r].row, begin = runs[r].begin;
         std::int32_t end = runs[r].end;
-        for (++r; r < runs.size() && runs[r].row == v && runs[r].begin == end && runs[r].label != 0; ++r) end = runs[r].end;
+        for (++r; r < runs.size() && runs[r].row == v && runs[r].begin == end && runs[r].label != 0;
+             ++r)
+          end = runs[r].end;
 #ifdef MOTH_SIMD_AVX2
         if constexpr (Isa == SimdIsa::kAvx2) {
           if (fused) {
             downsample_span_avx2(depth.row(v) + begin, scale,
-                                 static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(begin),
+                                 static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) +
+                                     static_cast<std::size_t>(begin),
                                  static_cast<std::size_t>(end - begin), x);
             n += static_cast<std::size_t>(end - begin);
             continue;
@@ -305,7 +317,8 @@ class DepthToCloud {
     } else {
       // Spans of kept decoded values (the others are NaN).
       for (int v = 0; v < h_; ++v) {
-        const float* m = metres_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(w_);
+        const float* m =
+            metres_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(w_);
         for (int u = 0; u < w_;) {
           if (!(m[u] > 0.0f)) {
             ++u;
@@ -330,9 +343,11 @@ class DepthToCloud {
         const T* row = depth.row(v);
         for (int u = 0; u < w_; u += k) {
           const float d = static_cast<float>(row[u]) * scale;
-          const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(u);
+          const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) +
+                                static_cast<std::size_t>(u);
           if (!is_valid(d) && has_dir_[i])
-            out.no_return_directions.push_back(R * Eigen::Vector3f(dx_[i], dy_[i], dz_[i]).normalized());
+            out.no_return_directions.push_back(
+                R * Eigen::Vector3f(dx_[i], dy_[i], dz_[i]).normalized());
         }
       }
     }
@@ -353,16 +368,26 @@ class DepthToCloud {
   struct Transform {
     float r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz;
     Transform(const Eigen::Matrix3f& R, const Eigen::Vector3f& t)
-        : r00(R(0, 0)), r01(R(0, 1)), r02(R(0, 2)), r10(R(1, 0)), r11(R(1, 1)), r12(R(1, 2)),
-          r20(R(2, 0)), r21(R(2, 1)), r22(R(2, 2)), tx(t.x()), ty(t.y()), tz(t.z()) {}
+        : r00(R(0, 0)),
+          r01(R(0, 1)),
+          r02(R(0, 2)),
+          r10(R(1, 0)),
+          r11(R(1, 1)),
+          r12(R(1, 2)),
+          r20(R(2, 0)),
+          r21(R(2, 1)),
+          r22(R(2, 2)),
+          tx(t.x()),
+          ty(t.y()),
+          tz(t.z()) {}
   };
 
-  // n pixels of a row in pass 1: dst = decoded value where the pixel is valid, in range and has a ray,
-  // else NaN; adds to the counts. Branch-free per pixel; the scale (uint16 vs float) is hoisted
-  // by the caller, and the ray test is dropped for rows where every pixel has a ray.
+  // n pixels of a row in pass 1: dst = decoded value where the pixel is valid, in range and has a
+  // ray, else NaN; adds to the counts. Branch-free per pixel; the scale (uint16 vs float) is
+  // hoisted by the caller, and the ray test is dropped for rows where every pixel has a ray.
   template <bool kAllRays, class T>
-  MOTH_ALWAYS_INLINE bool decode_span(const T* src, const std::uint8_t* has, float* dst, int n, float scale,
-                                      Counts& c) const {
+  MOTH_ALWAYS_INLINE bool decode_span(const T* src, const std::uint8_t* has, float* dst, int n,
+                                      float scale, Counts& c) const {
     const float lo = p_.min_depth, hi = p_.max_depth;
     constexpr float kMaxFloat = std::numeric_limits<float>::max();
     constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
@@ -381,7 +406,8 @@ class DepthToCloud {
       n_keep += keep;
       dst[u] = keep ? d : kNaN;
     }
-    c.invalid += n - n_valid, c.out_of_range += n_valid - n_in_range, c.no_ray += n_in_range - n_keep;
+    c.invalid += n - n_valid, c.out_of_range += n_valid - n_in_range,
+        c.no_ray += n_in_range - n_keep;
     return n_keep > 0;
   }
 #ifdef MOTH_SIMD_AVX2
@@ -395,8 +421,10 @@ class DepthToCloud {
   // `decode_row` with AVX2 intrinsics for whole vectors of eight, then the portable loop for the
   // rest of the row: the same comparisons on the same values, so the same output and counts.
   template <bool kAllRays, class T>
-  MOTH_TARGET_AVX2 bool decode_row_avx2(const T* src, const std::uint8_t* has, float* dst, float scale, Counts& c) const {
-    const __m256 sc = _mm256_set1_ps(scale), lo = _mm256_set1_ps(p_.min_depth), hi = _mm256_set1_ps(p_.max_depth);
+  MOTH_TARGET_AVX2 bool decode_row_avx2(const T* src, const std::uint8_t* has, float* dst,
+                                        float scale, Counts& c) const {
+    const __m256 sc = _mm256_set1_ps(scale), lo = _mm256_set1_ps(p_.min_depth),
+                 hi = _mm256_set1_ps(p_.max_depth);
     const __m256 zero = _mm256_setzero_ps();
     const __m256 max_float = _mm256_set1_ps(std::numeric_limits<float>::max());
     const __m256 nan = _mm256_set1_ps(std::numeric_limits<float>::quiet_NaN());
@@ -424,15 +452,17 @@ class DepthToCloud {
         raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(r));
       }
       const __m256 d = _mm256_mul_ps(raw, sc);
-      const __m256 valid = _mm256_and_ps(_mm256_cmp_ps(d, zero, _CMP_GT_OQ), _mm256_cmp_ps(d, max_float, _CMP_LE_OQ));
-      const __m256 in_range =
-          _mm256_and_ps(valid, _mm256_and_ps(_mm256_cmp_ps(d, lo, _CMP_GE_OQ), _mm256_cmp_ps(d, hi, _CMP_LE_OQ)));
+      const __m256 valid = _mm256_and_ps(_mm256_cmp_ps(d, zero, _CMP_GT_OQ),
+                                         _mm256_cmp_ps(d, max_float, _CMP_LE_OQ));
+      const __m256 in_range = _mm256_and_ps(
+          valid, _mm256_and_ps(_mm256_cmp_ps(d, lo, _CMP_GE_OQ), _mm256_cmp_ps(d, hi, _CMP_LE_OQ)));
       __m256 keep = in_range;
       if constexpr (!kAllRays) {
         std::uint64_t bytes;
         std::memcpy(&bytes, has + u, sizeof(bytes));
         const __m256i h = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(bytes)));
-        keep = _mm256_and_ps(keep, _mm256_castsi256_ps(_mm256_cmpgt_epi32(h, _mm256_setzero_si256())));
+        keep =
+            _mm256_and_ps(keep, _mm256_castsi256_ps(_mm256_cmpgt_epi32(h, _mm256_setzero_si256())));
       }
       n_valid = _mm256_sub_epi32(n_valid, _mm256_castps_si256(valid));
       n_in_range = _mm256_sub_epi32(n_in_range, _mm256_castps_si256(in_range));
@@ -444,7 +474,8 @@ class DepthToCloud {
     c.invalid += static_cast<long long>(u) - nv, c.out_of_range += nv - nr, c.no_ray += nr - nk;
     bool kept = _mm256_movemask_ps(kept_any) != 0;
     if (u < w) {  // the rest: the portable loop on a sub-row
-      kept |= decode_span<kAllRays>(src + u, kAllRays ? nullptr : has + u, dst + u, static_cast<int>(w - u), scale, c);
+      kept |= decode_span<kAllRays>(src + u, kAllRays ? nullptr : has + u, dst + u,
+                                    static_cast<int>(w - u), scale, c);
     }
     return kept;
   }
@@ -452,15 +483,18 @@ class DepthToCloud {
 
   // Returns whether the row has a kept pixel.
   template <SimdIsa Isa, class T>
-  MOTH_ALWAYS_INLINE bool decode_row(int v, const T* src, float* dst, float scale, Counts& c) const {
+  MOTH_ALWAYS_INLINE bool decode_row(int v, const T* src, float* dst, float scale,
+                                     Counts& c) const {
     const std::size_t base = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_);
 #ifdef MOTH_SIMD_AVX2
     if constexpr (Isa == SimdIsa::kAvx2) {
-      if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0) return decode_row_avx2<true>(src, nullptr, dst, scale, c);
+      if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0)
+        return decode_row_avx2<true>(src, nullptr, dst, scale, c);
       return decode_row_avx2<false>(src, has_dir_.data() + base, dst, scale, c);
     }
 #endif
-    if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0) return decode_span<true>(src, nullptr, dst, w_, scale, c);
+    if (row_has_all_rays_[static_cast<std::size_t>(v)] != 0)
+      return decode_span<true>(src, nullptr, dst, w_, scale, c);
     return decode_span<false>(src, has_dir_.data() + base, dst, w_, scale, c);
   }
 
@@ -469,7 +503,9 @@ class DepthToCloud {
   MOTH_ALWAYS_INLINE Counts decode(ImageView<const T> depth, float scale) {
     Counts c;
     for (int v = 0; v < h_; ++v) {
-      decode_row<Isa>(v, depth.row(v), metres_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(w_), scale, c);
+      decode_row<Isa>(v, depth.row(v),
+                      metres_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(w_),
+                      scale, c);
     }
     return c;
   }
@@ -481,7 +517,8 @@ class DepthToCloud {
     Counts c;
     clusterer_.template label_runs<Isa>(
         w_, h_, p_.clustering,
-        [&](int v, float* dst) MOTH_LAMBDA_ALWAYS_INLINE { return decode_row<Isa>(v, depth.row(v), dst, scale, c); },
+        [&](int v, float* dst)
+            MOTH_LAMBDA_ALWAYS_INLINE { return decode_row<Isa>(v, depth.row(v), dst, scale, c); },
         InvalidDepths::kNaN);
     return c;
   }
@@ -490,11 +527,13 @@ class DepthToCloud {
   // of one row with values `values[k] · scale` (structure of arrays, so the loop vectorises;
   // with AVX2 intrinsics for whole vectors of eight, the same operations in the same order).
   template <SimdIsa Isa, class V>
-  MOTH_ALWAYS_INLINE void world_points(const V* values, float scale, std::size_t i0, std::size_t count,
-                                           const Transform& x, float* ox, float* oy, float* oz) const {
+  MOTH_ALWAYS_INLINE void world_points(const V* values, float scale, std::size_t i0,
+                                       std::size_t count, const Transform& x, float* ox, float* oy,
+                                       float* oz) const {
     std::size_t k = 0;
 #ifdef MOTH_SIMD_AVX2
-    if constexpr (Isa == SimdIsa::kAvx2) k = world_points_avx2(values, scale, i0, count, x, ox, oy, oz);
+    if constexpr (Isa == SimdIsa::kAvx2)
+      k = world_points_avx2(values, scale, i0, count, x, ox, oy, oz);
 #endif
     const float* dx = dx_.data() + i0;
     const float* dy = dy_.data() + i0;
@@ -510,61 +549,87 @@ class DepthToCloud {
     }
   }
 #ifdef MOTH_SIMD_AVX2
-  // World points of pixels of a row, eight at a time, for VoxelDownsampler::add_block_unchecked_avx2
-  // (the operations of `world_points`, in its order).
+  // World points of pixels of a row, eight at a time, for
+  // VoxelDownsampler::add_block_unchecked_avx2 (the operations of `world_points`, in its order).
   template <class V>
   struct WorldPointsAvx2 {
     const V* values;
     const float *dx, *dy, *dz;
     __m256 sc, r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz;
-    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void full(std::size_t j, __m256& ox, __m256& oy, __m256& oz) const {
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void full(std::size_t j, __m256& ox, __m256& oy,
+                                                  __m256& oz) const {
       __m256 raw;
       if constexpr (std::is_same_v<V, float>) {
         raw = _mm256_loadu_ps(values + j);
       } else {
-        raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(values + j))));
+        raw = _mm256_cvtepi32_ps(
+            _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(values + j))));
       }
-      points(raw, _mm256_loadu_ps(dx + j), _mm256_loadu_ps(dy + j), _mm256_loadu_ps(dz + j), ox, oy, oz);
+      points(raw, _mm256_loadu_ps(dx + j), _mm256_loadu_ps(dy + j), _mm256_loadu_ps(dz + j), ox, oy,
+             oz);
     }
     // The end of a span: reads only its pixels (it may end the image).
-    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void partial(std::size_t j, std::size_t live, __m256& ox, __m256& oy,
-                                                     __m256& oz) const {
-      const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void partial(std::size_t j, std::size_t live, __m256& ox,
+                                                     __m256& oy, __m256& oz) const {
+      const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)),
+                                              _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
       __m256 raw;
       if constexpr (std::is_same_v<V, float>) {
         raw = _mm256_maskload_ps(values + j, mask);
       } else {
         alignas(16) V tail[8] = {};
         std::memcpy(tail, values + j, live * sizeof(V));
-        raw = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(tail))));
+        raw = _mm256_cvtepi32_ps(
+            _mm256_cvtepu16_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(tail))));
       }
-      points(raw, _mm256_maskload_ps(dx + j, mask), _mm256_maskload_ps(dy + j, mask), _mm256_maskload_ps(dz + j, mask),
-             ox, oy, oz);
+      points(raw, _mm256_maskload_ps(dx + j, mask), _mm256_maskload_ps(dy + j, mask),
+             _mm256_maskload_ps(dz + j, mask), ox, oy, oz);
     }
-    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void points(__m256 raw, __m256 ex, __m256 ey, __m256 ez, __m256& ox, __m256& oy,
-                                                    __m256& oz) const {
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void points(__m256 raw, __m256 ex, __m256 ey, __m256 ez,
+                                                    __m256& ox, __m256& oy, __m256& oz) const {
       const __m256 d = _mm256_mul_ps(raw, sc);
       const __m256 sx = _mm256_mul_ps(ex, d), sy = _mm256_mul_ps(ey, d), sz = _mm256_mul_ps(ez, d);
-      ox = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r00, sx), _mm256_mul_ps(r01, sy)), _mm256_mul_ps(r02, sz)), tx);
-      oy = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r10, sx), _mm256_mul_ps(r11, sy)), _mm256_mul_ps(r12, sz)), ty);
-      oz = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r20, sx), _mm256_mul_ps(r21, sy)), _mm256_mul_ps(r22, sz)), tz);
+      ox =
+          _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r00, sx), _mm256_mul_ps(r01, sy)),
+                                      _mm256_mul_ps(r02, sz)),
+                        tx);
+      oy =
+          _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r10, sx), _mm256_mul_ps(r11, sy)),
+                                      _mm256_mul_ps(r12, sz)),
+                        ty);
+      oz =
+          _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r20, sx), _mm256_mul_ps(r21, sy)),
+                                      _mm256_mul_ps(r22, sz)),
+                        tz);
     }
   };
   template <class V>
-  MOTH_TARGET_AVX2 WorldPointsAvx2<V> world_points_source(const V* values, float scale, std::size_t i0,
+  MOTH_TARGET_AVX2 WorldPointsAvx2<V> world_points_source(const V* values, float scale,
+                                                          std::size_t i0,
                                                           const Transform& x) const {
-    return WorldPointsAvx2<V>{values, dx_.data() + i0, dy_.data() + i0, dz_.data() + i0,
-                              _mm256_set1_ps(scale), _mm256_set1_ps(x.r00), _mm256_set1_ps(x.r01),
-                              _mm256_set1_ps(x.r02), _mm256_set1_ps(x.r10), _mm256_set1_ps(x.r11),
-                              _mm256_set1_ps(x.r12), _mm256_set1_ps(x.r20), _mm256_set1_ps(x.r21),
-                              _mm256_set1_ps(x.r22), _mm256_set1_ps(x.tx), _mm256_set1_ps(x.ty),
+    return WorldPointsAvx2<V>{values,
+                              dx_.data() + i0,
+                              dy_.data() + i0,
+                              dz_.data() + i0,
+                              _mm256_set1_ps(scale),
+                              _mm256_set1_ps(x.r00),
+                              _mm256_set1_ps(x.r01),
+                              _mm256_set1_ps(x.r02),
+                              _mm256_set1_ps(x.r10),
+                              _mm256_set1_ps(x.r11),
+                              _mm256_set1_ps(x.r12),
+                              _mm256_set1_ps(x.r20),
+                              _mm256_set1_ps(x.r21),
+                              _mm256_set1_ps(x.r22),
+                              _mm256_set1_ps(x.tx),
+                              _mm256_set1_ps(x.ty),
                               _mm256_set1_ps(x.tz)};
   }
   // Pixels i0 .. i0 + count − 1 (one span of a row, values from `values`) into the downsampler,
   // in blocks of VoxelDownsampler::kBlock, the points never leaving registers.
   template <class V>
-  MOTH_TARGET_AVX2 void downsample_span_avx2(const V* values, float scale, std::size_t i0, std::size_t count,
-                                             const Transform& x) {
+  MOTH_TARGET_AVX2 void downsample_span_avx2(const V* values, float scale, std::size_t i0,
+                                             std::size_t count, const Transform& x) {
     WorldPointsAvx2<V> src = world_points_source(values, scale, i0, x);
     constexpr std::size_t kBlock = VoxelDownsampler::kBlock;
     for (std::size_t k0 = 0; k0 < count; k0 += kBlock) {
@@ -575,8 +640,9 @@ class DepthToCloud {
   }
   // `world_points` for the first count − count % 8 pixels; returns how many it did.
   template <class V>
-  MOTH_TARGET_AVX2 std::size_t world_points_avx2(const V* values, float scale, std::size_t i0, std::size_t count,
-                                                 const Transform& x, float* ox, float* oy, float* oz) const {
+  MOTH_TARGET_AVX2 std::size_t world_points_avx2(const V* values, float scale, std::size_t i0,
+                                                 std::size_t count, const Transform& x, float* ox,
+                                                 float* oy, float* oz) const {
     const WorldPointsAvx2<V> src = world_points_source(values, scale, i0, x);
     std::size_t k = 0;
     for (; k + 8 <= count; k += 8) {
@@ -621,8 +687,8 @@ class DepthToCloud {
 #endif
 
   template <class T>
-  [[noreturn, gnu::cold]] void unit_mismatch(ImageView<const T> depth, float scale, bool is_float, long long huge,
-                                             long long valid) const {
+  [[noreturn, gnu::cold]] void unit_mismatch(ImageView<const T> depth, float scale, bool is_float,
+                                             long long huge, long long valid) const {
     std::vector<float> values;
     values.reserve(static_cast<std::size_t>(valid));
     for (int v = 0; v < h_; ++v) {
@@ -631,13 +697,16 @@ class DepthToCloud {
         if (is_valid(d)) values.push_back(d);
       }
     }
-    std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2), values.end());
+    std::nth_element(values.begin(),
+                     values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2), values.end());
     const double median = values[values.size() / 2];
     const char* scale_name = is_float ? "float_scale" : "depth_scale";
     const double current = is_float ? p_.float_scale : p_.depth_scale;
     const char* unit = "a unit smaller than the metre";
     double factor = 0.5 * (double(p_.min_depth) + double(p_.max_depth)) / median;
-    auto plausible = [&](double f) { return median * f >= p_.min_depth && median * f <= p_.max_depth; };
+    auto plausible = [&](double f) {
+      return median * f >= p_.min_depth && median * f <= p_.max_depth;
+    };
     if (plausible(0.001)) {
       unit = "millimetres", factor = 0.001;
     } else if (plausible(0.01)) {
@@ -645,10 +714,12 @@ class DepthToCloud {
     } else if (plausible(0.0001)) {
       unit = "tenths of a millimetre", factor = 0.0001;
     }
-    raise_invalid("DepthToCloud: ", huge, " of ", valid, " valid depth values exceed 10 × max_depth = ",
-                  10.0 * p_.max_depth, " m after scaling by ", scale_name, " = ", current, " (median ", median,
-                  " m); the image is likely in ", unit, ": set ", scale_name, " = ", current * factor,
-                  " (", is_float ? "float" : "uint16", " images use ", scale_name, ")");
+    raise_invalid("DepthToCloud: ", huge, " of ", valid,
+                  " valid depth values exceed 10 × max_depth = ", 10.0 * p_.max_depth,
+                  " m after scaling by ", scale_name, " = ", current, " (median ", median,
+                  " m); the image is likely in ", unit, ": set ", scale_name, " = ",
+                  current * factor, " (", is_float ? "float" : "uint16", " images use ", scale_name,
+                  ")");
   }
 
   Camera camera_;
@@ -658,10 +729,10 @@ class DepthToCloud {
   // Per pixel, structure of arrays: p_sensor = (dx, dy, dz) · value (unit ray, or ray / ray.z
   // for kZ).
   std::vector<float> dx_, dy_, dz_;
-  std::vector<std::uint8_t> has_dir_;    // 1 where the direction is non-zero
-  float max_dir_norm_ = 0.0f;            // largest |direction|: bounds |p_sensor| by max_depth times it
+  std::vector<std::uint8_t> has_dir_;  // 1 where the direction is non-zero
+  float max_dir_norm_ = 0.0f;  // largest |direction|: bounds |p_sensor| by max_depth times it
   std::vector<std::uint8_t> row_has_all_rays_;  // per row: 1 when every has_dir_ is 1
-  Image<float> metres_;                  // unclustered only: decoded values, m, NaN where not kept
+  Image<float> metres_;  // unclustered only: decoded values, m, NaN where not kept
   DepthClusterer clusterer_;
   VoxelDownsampler downsampler_;
 };

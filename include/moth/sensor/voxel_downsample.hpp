@@ -83,7 +83,8 @@ class VoxelDownsampler {
     const float sx = p.x() * inv_, sy = p.y() * inv_, sz = p.z() * inv_;
     if (!(in_grid(sx) && in_grid(sy) && in_grid(sz))) out_of_grid(added_, p, voxel_);
     if (has_pending_) flush_pending();  // keeps the first-seen order of the voxels
-    const std::int32_t qx = detail::floor_to_int(sx), qy = detail::floor_to_int(sy), qz = detail::floor_to_int(sz);
+    const std::int32_t qx = detail::floor_to_int(sx), qy = detail::floor_to_int(sy),
+                       qz = detail::floor_to_int(sz);
     Accumulator& a = acc_[acc_index(qx, qy, qz)];
     a.fx += fraction(sx, qx), a.fy += fraction(sy, qy), a.fz += fraction(sz, qz);
     ++a.n;
@@ -98,7 +99,8 @@ class VoxelDownsampler {
   /// `kMaxVoxelIndex` voxels from the origin; the points before it in its block of `kBlock`
   /// are then not added.
   template <SimdIsa Isa = SimdIsa::kScalar>
-  MOTH_ALWAYS_INLINE void add_points(const float* x, const float* y, const float* z, std::size_t n) {
+  MOTH_ALWAYS_INLINE void add_points(const float* x, const float* y, const float* z,
+                                     std::size_t n) {
     for (std::size_t k = 0; k < n; k += kBlock) {
       const std::size_t m = n - k < kBlock ? n - k : kBlock;
 #ifdef MOTH_SIMD_AVX2
@@ -118,19 +120,21 @@ class VoxelDownsampler {
   /// For AVX2 producers that compute points in registers (`DepthToCloud`): adds the m ≤ `kBlock`
   /// points that `source` gives eight at a time, as `add_points` would: `source.full(j, x, y, z)`
   /// sets points j .. j + 7 (j = 0, 8, ...), `source.partial(j, live, x, y, z)` the last
-  /// live < 8 (the other lanes may hold anything). The caller guarantees every point finite and within
-  /// `kMaxVoxelIndex` − 1 voxels of the origin (no check is made; debug builds assert it), and
-  /// that the processor has AVX2. Both must be `MOTH_TARGET_AVX2` and inline.
+  /// live < 8 (the other lanes may hold anything); both must be `MOTH_TARGET_AVX2` and inline.
+  /// The caller guarantees that the processor has AVX2 and that every point is finite and
+  /// within `kMaxVoxelIndex` − 1 voxels of the origin (no check is made; debug builds assert it).
   template <class Source>
-  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void add_block_unchecked_avx2(const Source& source, std::size_t m) {
-    MOTH_ASSERT(m >= 1 && m <= kBlock, "VoxelDownsampler::add_block_unchecked_avx2: 1 <= m <= kBlock");
+  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void add_block_unchecked_avx2(const Source& source,
+                                                                    std::size_t m) {
+    MOTH_ASSERT(m >= 1 && m <= kBlock,
+                "VoxelDownsampler::add_block_unchecked_avx2: 1 <= m <= kBlock");
 #ifdef NDEBUG
     constexpr bool kCheck = false;
 #else
     constexpr bool kCheck = true;
 #endif
-    [[maybe_unused]] const bool in_grid = block_avx2_impl<kCheck>(source, m);
-    MOTH_ASSERT(in_grid, "VoxelDownsampler::add_block_unchecked_avx2: a point is beyond the grid");
+    [[maybe_unused]] const bool inside = block_avx2_impl<kCheck>(source, m);
+    MOTH_ASSERT(inside, "VoxelDownsampler::add_block_unchecked_avx2: a point is beyond the grid");
     add_stretches(m);
   }
 #endif
@@ -145,11 +149,13 @@ class VoxelDownsampler {
       const Accumulator& a = acc_[k];
       const double inv_n = kUnit / static_cast<double>(a.n);
       const auto q = [&a](int shift) {
-        return static_cast<double>(static_cast<std::int64_t>((a.key >> shift) & kKeyMask) - kKeyOffset);
+        return static_cast<double>(static_cast<std::int64_t>((a.key >> shift) & kKeyMask) -
+                                   kKeyOffset);
       };
-      out[k] = Eigen::Vector3f(static_cast<float>((q(42) + static_cast<double>(a.fx) * inv_n) * voxel),
-                               static_cast<float>((q(21) + static_cast<double>(a.fy) * inv_n) * voxel),
-                               static_cast<float>((q(0) + static_cast<double>(a.fz) * inv_n) * voxel));
+      out[k] =
+          Eigen::Vector3f(static_cast<float>((q(42) + static_cast<double>(a.fx) * inv_n) * voxel),
+                          static_cast<float>((q(21) + static_cast<double>(a.fy) * inv_n) * voxel),
+                          static_cast<float>((q(0) + static_cast<double>(a.fz) * inv_n) * voxel));
       keys_[a.slot] = kEmpty;  // leave the table empty for the next call, touching only used slots
     }
     last_voxels_ = acc_.size();
@@ -179,7 +185,8 @@ class VoxelDownsampler {
   // (s − q) · 2^23, truncated; q = floor(s). Exact in float: s − q by Sterbenz for |s| ≥ 1, the
   // scaling by a power of two.
   [[nodiscard]] static std::uint32_t fraction(float s, std::int32_t q) noexcept {
-    return static_cast<std::uint32_t>(static_cast<std::int32_t>((s - static_cast<float>(q)) * kFractionOne));
+    return static_cast<std::uint32_t>(
+        static_cast<std::int32_t>((s - static_cast<float>(q)) * kFractionOne));
   }
 
   struct Accumulator {
@@ -193,8 +200,11 @@ class VoxelDownsampler {
     std::uint32_t acc;
   };
 
-  [[nodiscard]] static std::uint64_t pack(std::int32_t qx, std::int32_t qy, std::int32_t qz) noexcept {
-    const auto f = [](std::int32_t q) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(q) + kKeyOffset); };
+  [[nodiscard]] static std::uint64_t pack(std::int32_t qx, std::int32_t qy,
+                                          std::int32_t qz) noexcept {
+    const auto f = [](std::int32_t q) {
+      return static_cast<std::uint64_t>(static_cast<std::int64_t>(q) + kKeyOffset);
+    };
     return (f(qx) << 42) | (f(qy) << 21) | f(qz);  // bit 63 stays clear, so never kEmpty
   }
   // Index into acc_ of voxel (qx, qy, qz): from the direct-mapped cache of recently used voxels
@@ -221,10 +231,12 @@ class VoxelDownsampler {
   void check_block(const float* x, const float* y, const float* z, std::size_t m) const {
     for (std::size_t k = 0; k < m; ++k) {
       const float sx = x[k] * inv_, sy = y[k] * inv_, sz = z[k] * inv_;
-      if (!(in_grid(sx) && in_grid(sy) && in_grid(sz))) out_of_grid(added_ + k, Eigen::Vector3f(x[k], y[k], z[k]), voxel_);
+      if (!(in_grid(sx) && in_grid(sy) && in_grid(sz)))
+        out_of_grid(added_ + k, Eigen::Vector3f(x[k], y[k], z[k]), voxel_);
     }
   }
-  MOTH_ALWAYS_INLINE void block_scalar(const float* x, const float* y, const float* z, std::size_t m) {
+  MOTH_ALWAYS_INLINE void block_scalar(const float* x, const float* y, const float* z,
+                                       std::size_t m) {
     const float inv = inv_;
     int bad = 0;  // branch-free, vectorises
     for (std::size_t k = 0; k < m; ++k)
@@ -256,7 +268,8 @@ class VoxelDownsampler {
     std::uint8_t differs[kBlock];
     const std::int32_t *qx = q_[0] + kPad, *qy = q_[1] + kPad, *qz = q_[2] + kPad;
     for (std::size_t k = 0; k < m; ++k)
-      differs[k] = static_cast<std::uint8_t>((qx[k] != qx[k - 1]) | (qy[k] != qy[k - 1]) | (qz[k] != qz[k - 1]));
+      differs[k] = static_cast<std::uint8_t>((qx[k] != qx[k - 1]) | (qy[k] != qy[k - 1]) |
+                                             (qz[k] != qz[k - 1]));
     std::uint64_t starts = 0;
     for (std::size_t k = 0; k < m; ++k) starts |= std::uint64_t{differs[k]} << k;
     starts_ = starts;
@@ -273,12 +286,14 @@ class VoxelDownsampler {
     __m256i absmax;
   };
   template <bool kCheck>
-  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE static void coord_avx2(__m256 s, Avx2Coord& c, __m256i& same, std::int32_t* q_out,
-                                                            std::uint32_t* e_out) {
+  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE static void coord_avx2(__m256 s, Avx2Coord& c, __m256i& same,
+                                                             std::int32_t* q_out,
+                                                             std::uint32_t* e_out) {
     const __m256i rotate = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);
     const __m256i last = _mm256_set1_epi32(7);
     if constexpr (kCheck) {
-      c.absmax = _mm256_max_epi32(c.absmax, _mm256_and_si256(_mm256_castps_si256(s), _mm256_set1_epi32(0x7fffffff)));
+      c.absmax = _mm256_max_epi32(
+          c.absmax, _mm256_and_si256(_mm256_castps_si256(s), _mm256_set1_epi32(0x7fffffff)));
     }
     const __m256 fl = _mm256_floor_ps(s);
     const __m256i q = _mm256_cvttps_epi32(fl);
@@ -286,10 +301,12 @@ class VoxelDownsampler {
     // The previous point's q: this vector rotated by one lane, lane 0 from the last vector
     // rotated (its lane 7).
     const __m256i rotated = _mm256_permutevar8x32_epi32(q, rotate);
-    same = _mm256_and_si256(same, _mm256_cmpeq_epi32(q, _mm256_blend_epi32(rotated, c.last_q, 0x01)));
+    same =
+        _mm256_and_si256(same, _mm256_cmpeq_epi32(q, _mm256_blend_epi32(rotated, c.last_q, 0x01)));
     c.last_q = rotated;
     // Inclusive prefix sum of the fractions: within each 128-bit half, then across.
-    __m256i f = _mm256_cvttps_epi32(_mm256_mul_ps(_mm256_sub_ps(s, fl), _mm256_set1_ps(kFractionOne)));
+    __m256i f =
+        _mm256_cvttps_epi32(_mm256_mul_ps(_mm256_sub_ps(s, fl), _mm256_set1_ps(kFractionOne)));
     f = _mm256_add_epi32(f, _mm256_slli_si256(f, 4));
     f = _mm256_add_epi32(f, _mm256_slli_si256(f, 8));
     f = _mm256_add_epi32(f, _mm256_permute2x128_si256(_mm256_shuffle_epi32(f, 0xFF), f, 0x08));
@@ -299,8 +316,10 @@ class VoxelDownsampler {
   }
   // Points j .. j + 7 of `block_avx2_impl` (kTail: the last, partial vector).
   template <bool kCheck, bool kTail, class Source>
-  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void step_avx2(const Source& source, std::size_t j, std::size_t m, __m256 inv,
-                                                    Avx2Coord& cx, Avx2Coord& cy, Avx2Coord& cz, std::uint64_t& starts) {
+  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void step_avx2(const Source& source, std::size_t j,
+                                                     std::size_t m, __m256 inv, Avx2Coord& cx,
+                                                     Avx2Coord& cy, Avx2Coord& cz,
+                                                     std::uint64_t& starts) {
     __m256 x, y, z;
     if constexpr (kTail) {
       source.partial(j, m - j, x, y, z);
@@ -309,15 +328,16 @@ class VoxelDownsampler {
     }
     __m256 sx = _mm256_mul_ps(x, inv), sy = _mm256_mul_ps(y, inv), sz = _mm256_mul_ps(z, inv);
     if constexpr (kTail) {  // lanes past the block: 0
-      const __m256 live = _mm256_castsi256_ps(
-          _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(m - j)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
+      const __m256 live = _mm256_castsi256_ps(_mm256_cmpgt_epi32(
+          _mm256_set1_epi32(static_cast<int>(m - j)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
       sx = _mm256_and_ps(sx, live), sy = _mm256_and_ps(sy, live), sz = _mm256_and_ps(sz, live);
     }
     __m256i same = _mm256_set1_epi32(-1);
     coord_avx2<kCheck>(sx, cx, same, q_[0] + kPad + j, e_[0] + 1 + j);
     coord_avx2<kCheck>(sy, cy, same, q_[1] + kPad + j, e_[1] + 1 + j);
     coord_avx2<kCheck>(sz, cz, same, q_[2] + kPad + j, e_[2] + 1 + j);
-    starts |= static_cast<std::uint64_t>(~_mm256_movemask_ps(_mm256_castsi256_ps(same)) & 0xFF) << j;
+    starts |= static_cast<std::uint64_t>(~_mm256_movemask_ps(_mm256_castsi256_ps(same)) & 0xFF)
+              << j;
   }
   // The scratch of a block of m ≤ kBlock points that `source` gives eight at a time:
   // `source.full(j, x, y, z)` points j .. j + 7, `source.partial(j, live, x, y, z)` the last
@@ -339,7 +359,8 @@ class VoxelDownsampler {
     if constexpr (kCheck) {
       // Every |s| < kMaxVoxelIndex (as bits: NaN and ±inf are above).
       const __m256i absmax = _mm256_max_epi32(_mm256_max_epi32(cx.absmax, cy.absmax), cz.absmax);
-      const __m256i limit = _mm256_set1_epi32(std::bit_cast<std::int32_t>(static_cast<float>(kMaxVoxelIndex)));
+      const __m256i limit =
+          _mm256_set1_epi32(std::bit_cast<std::int32_t>(static_cast<float>(kMaxVoxelIndex)));
       return _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(limit, absmax))) == 0xFF;
     }
     return true;
@@ -347,13 +368,16 @@ class VoxelDownsampler {
   // Source of `block_avx2_impl`: coordinate arrays (lanes past the block are not read).
   struct ArraysAvx2 {
     const float *x, *y, *z;
-    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void full(std::size_t j, __m256& ox, __m256& oy, __m256& oz) const {
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void full(std::size_t j, __m256& ox, __m256& oy,
+                                                  __m256& oz) const {
       ox = _mm256_loadu_ps(x + j), oy = _mm256_loadu_ps(y + j), oz = _mm256_loadu_ps(z + j);
     }
-    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void partial(std::size_t j, std::size_t live, __m256& ox, __m256& oy,
-                                                     __m256& oz) const {
-      const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-      ox = _mm256_maskload_ps(x + j, mask), oy = _mm256_maskload_ps(y + j, mask), oz = _mm256_maskload_ps(z + j, mask);
+    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void partial(std::size_t j, std::size_t live, __m256& ox,
+                                                     __m256& oy, __m256& oz) const {
+      const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)),
+                                              _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+      ox = _mm256_maskload_ps(x + j, mask), oy = _mm256_maskload_ps(y + j, mask),
+      oz = _mm256_maskload_ps(z + j, mask);
     }
   };
   MOTH_TARGET_AVX2 void block_avx2(const float* x, const float* y, const float* z, std::size_t m) {
@@ -372,7 +396,9 @@ class VoxelDownsampler {
     std::uint64_t pfx = pending_f_[0], pfy = pending_f_[1], pfz = pending_f_[2];
     std::int64_t pn = pending_n_;
     // Sums of the stretch [a, b) (uint32 differences: exact, a stretch sums < 2^30).
-    const auto sum = [this](int c, std::size_t a, std::size_t b) { return std::uint64_t{e_[c][b] - e_[c][a]}; };
+    const auto sum = [this](int c, std::size_t a, std::size_t b) {
+      return std::uint64_t{e_[c][b] - e_[c][a]};
+    };
     std::size_t a = 0;
     if ((starts & 1) == 0) {  // point 0 continues the pending stretch
       const std::size_t b = starts != 0 ? static_cast<std::size_t>(std::countr_zero(starts)) : m;
@@ -386,7 +412,8 @@ class VoxelDownsampler {
     while (a < m) {
       if (pn != 0) {  // a new stretch: the pending one is complete
         Accumulator& acc = acc_[acc_index(pqx, pqy, pqz)];
-        acc.fx += static_cast<std::int64_t>(pfx), acc.fy += static_cast<std::int64_t>(pfy), acc.fz += static_cast<std::int64_t>(pfz);
+        acc.fx += static_cast<std::int64_t>(pfx), acc.fy += static_cast<std::int64_t>(pfy),
+            acc.fz += static_cast<std::int64_t>(pfz);
         acc.n += pn;
       }
       const std::size_t b = starts != 0 ? static_cast<std::size_t>(std::countr_zero(starts)) : m;
@@ -458,18 +485,20 @@ class VoxelDownsampler {
     }
     acc_.reserve(std::min<std::size_t>(n, std::max<std::size_t>(2 * last_voxels_, 1024)));
   }
-  [[noreturn, gnu::cold]] static void out_of_grid(std::size_t i, const Eigen::Vector3f& p, float voxel_size) {
+  [[noreturn, gnu::cold]] static void out_of_grid(std::size_t i, const Eigen::Vector3f& p,
+                                                  float voxel_size) {
     raise_invalid("voxel_centroid_downsample: point ", i, " = (", p.x(), ", ", p.y(), ", ", p.z(),
-                  ") is non-finite or beyond ", kMaxVoxelIndex, " voxels of ", voxel_size, " m from the origin");
+                  ") is non-finite or beyond ", kMaxVoxelIndex, " voxels of ", voxel_size,
+                  " m from the origin");
   }
 
-  std::vector<std::uint64_t> keys_;      // open-addressing table, kEmpty = free slot
-  std::vector<std::uint32_t> slot_acc_;  // slot -> index into acc_
-  std::vector<Accumulator> acc_;         // per voxel, in first-seen order
+  std::vector<std::uint64_t> keys_;             // open-addressing table, kEmpty = free slot
+  std::vector<std::uint32_t> slot_acc_;         // slot -> index into acc_
+  std::vector<Accumulator> acc_;                // per voxel, in first-seen order
   std::array<CacheEntry, kCacheSize> cache_{};  // recently used voxels (see acc_index)
-  std::size_t last_voxels_ = 0;          // voxels of the previous call, for table sizing
-  float voxel_ = 1.0f, inv_ = 1.0f;      // voxel edge (m) and its inverse
-  std::size_t added_ = 0;                // points added since begin()
+  std::size_t last_voxels_ = 0;                 // voxels of the previous call, for table sizing
+  float voxel_ = 1.0f, inv_ = 1.0f;             // voxel edge (m) and its inverse
+  std::size_t added_ = 0;                       // points added since begin()
   // Block scratch (see kPad).
   alignas(32) std::int32_t q_[3][kPad + kBlock] = {};
   alignas(32) std::uint32_t e_[3][kBlock + 8] = {};
