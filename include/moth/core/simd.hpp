@@ -9,6 +9,7 @@
 /// `MOTH_SIMD_SSE2` and `MOTH_SIMD_AVX2` are defined where those paths are compiled: SSE2 on
 /// x86-64, AVX2 dispatch with GCC and Clang on x86-64. Elsewhere (ARM) the scalar code runs.
 
+#include <cstddef>
 #include <cstdint>
 
 #if defined(__SSE2__) || defined(_M_X64)
@@ -53,6 +54,15 @@ enum class SimdIsa : std::uint8_t {
   }
   return false;
 }
+
+#ifdef MOTH_SIMD_AVX2
+/// For AVX2 kernels: all ones in the 32-bit lanes [0, n) of a vector of eight, zero in the
+/// others (a mask for `_mm256_maskload_ps` or for clearing lanes past the end of the data).
+MOTH_TARGET_AVX2 inline __m256i avx2_first_lanes(std::size_t n) noexcept {
+  return _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(n < 8 ? n : 8)),
+                            _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+}
+#endif
 
 /// The fastest available `SimdIsa`.
 [[nodiscard]] inline SimdIsa best_simd_isa() noexcept {

@@ -571,8 +571,7 @@ class DepthToCloud {
     // The end of a span: reads only its pixels (it may end the image).
     MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void partial(std::size_t j, std::size_t live, __m256& ox,
                                                      __m256& oy, __m256& oz) const {
-      const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)),
-                                              _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+      const __m256i mask = avx2_first_lanes(live);
       __m256 raw;
       if constexpr (std::is_same_v<V, float>) {
         raw = _mm256_maskload_ps(values + j, mask);

@@ -72,7 +72,6 @@ class VoxelDownsampler {
     inv_ = 1.0f / voxel_size;
     acc_.clear();
     added_ = 0;
-    has_pending_ = false;
     pending_n_ = 0;
     cache_.fill(CacheEntry{kEmpty, 0});
     prepare_table(expected_points);
@@ -82,7 +81,7 @@ class VoxelDownsampler {
   MOTH_ALWAYS_INLINE void add(const Eigen::Vector3f& p) {
     const float sx = p.x() * inv_, sy = p.y() * inv_, sz = p.z() * inv_;
     if (!(in_grid(sx) && in_grid(sy) && in_grid(sz))) out_of_grid(added_, p, voxel_);
-    if (has_pending_) flush_pending();  // keeps the first-seen order of the voxels
+    flush_pending();  // keeps the first-seen order of the voxels
     const std::int32_t qx = detail::floor_to_int(sx), qy = detail::floor_to_int(sy),
                        qz = detail::floor_to_int(sz);
     Accumulator& a = acc_[acc_index(qx, qy, qz)];
@@ -247,7 +246,7 @@ class VoxelDownsampler {
     const float* in[3] = {x, y, z};
     std::uint32_t f[3][kBlock];
     for (int c = 0; c < 3; ++c) {
-      q_[c][kPad - 1] = has_pending_ ? pending_q_[c] : kNoVoxel;  // point 0 may continue it
+      q_[c][kPad - 1] = pending_n_ != 0 ? pending_q_[c] : kNoVoxel;  // point 0 may continue it
       std::int32_t* q = q_[c] + kPad;
       std::uint32_t* fc = f[c];
       const float* v = in[c];
@@ -328,8 +327,7 @@ class VoxelDownsampler {
     }
     __m256 sx = _mm256_mul_ps(x, inv), sy = _mm256_mul_ps(y, inv), sz = _mm256_mul_ps(z, inv);
     if constexpr (kTail) {  // lanes past the block: 0
-      const __m256 live = _mm256_castsi256_ps(_mm256_cmpgt_epi32(
-          _mm256_set1_epi32(static_cast<int>(m - j)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
+      const __m256 live = _mm256_castsi256_ps(avx2_first_lanes(m - j));
       sx = _mm256_and_ps(sx, live), sy = _mm256_and_ps(sy, live), sz = _mm256_and_ps(sz, live);
     }
     __m256i same = _mm256_set1_epi32(-1);
@@ -346,7 +344,7 @@ class VoxelDownsampler {
   template <bool kCheck, class Source>
   MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE bool block_avx2_impl(const Source& source, std::size_t m) {
     const __m256 inv = _mm256_set1_ps(inv_);
-    const auto start = [this](int c) { return has_pending_ ? pending_q_[c] : kNoVoxel; };
+    const auto start = [this](int c) { return pending_n_ != 0 ? pending_q_[c] : kNoVoxel; };
     Avx2Coord cx{_mm256_setzero_si256(), _mm256_set1_epi32(start(0)), _mm256_setzero_si256()};
     Avx2Coord cy{_mm256_setzero_si256(), _mm256_set1_epi32(start(1)), _mm256_setzero_si256()};
     Avx2Coord cz{_mm256_setzero_si256(), _mm256_set1_epi32(start(2)), _mm256_setzero_si256()};
@@ -374,8 +372,7 @@ class VoxelDownsampler {
     }
     MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void partial(std::size_t j, std::size_t live, __m256& ox,
                                                      __m256& oy, __m256& oz) const {
-      const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(live)),
-                                              _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+      const __m256i mask = avx2_first_lanes(live);
       ox = _mm256_maskload_ps(x + j, mask), oy = _mm256_maskload_ps(y + j, mask),
       oz = _mm256_maskload_ps(z + j, mask);
     }
@@ -410,12 +407,7 @@ class VoxelDownsampler {
     }
     // Now a = start of the next stretch (or m), starts = the starts after it.
     while (a < m) {
-      if (pn != 0) {  // a new stretch: the pending one is complete
-        Accumulator& acc = acc_[acc_index(pqx, pqy, pqz)];
-        acc.fx += static_cast<std::int64_t>(pfx), acc.fy += static_cast<std::int64_t>(pfy),
-            acc.fz += static_cast<std::int64_t>(pfz);
-        acc.n += pn;
-      }
+      if (pn != 0) add_to_voxel(pqx, pqy, pqz, pfx, pfy, pfz, pn);  // the pending one is complete
       const std::size_t b = starts != 0 ? static_cast<std::size_t>(std::countr_zero(starts)) : m;
       starts &= starts - 1;
       pqx = qx[a], pqy = qy[a], pqz = qz[a];
@@ -426,19 +418,22 @@ class VoxelDownsampler {
     pending_q_[0] = pqx, pending_q_[1] = pqy, pending_q_[2] = pqz;
     pending_f_[0] = pfx, pending_f_[1] = pfy, pending_f_[2] = pfz;
     pending_n_ = pn;
-    has_pending_ = pn != 0;
     added_ += m;
   }
   // Adds the pending stretch to its voxel.
-  void flush_pending() {
-    if (!has_pending_) return;
-    Accumulator& acc = acc_[acc_index(pending_q_[0], pending_q_[1], pending_q_[2])];
-    acc.fx += static_cast<std::int64_t>(pending_f_[0]);
-    acc.fy += static_cast<std::int64_t>(pending_f_[1]);
-    acc.fz += static_cast<std::int64_t>(pending_f_[2]);
-    acc.n += pending_n_;
-    has_pending_ = false;
+  MOTH_ALWAYS_INLINE void flush_pending() {
+    if (pending_n_ == 0) return;
+    add_to_voxel(pending_q_[0], pending_q_[1], pending_q_[2], pending_f_[0], pending_f_[1],
+                 pending_f_[2], pending_n_);
     pending_n_ = 0;
+  }
+  // Adds n points with fraction sums (fx, fy, fz) to voxel (qx, qy, qz).
+  MOTH_ALWAYS_INLINE void add_to_voxel(std::int32_t qx, std::int32_t qy, std::int32_t qz,
+                                       std::uint64_t fx, std::uint64_t fy, std::uint64_t fz,
+                                       std::int64_t n) {
+    Accumulator& acc = acc_[acc_index(qx, qy, qz)];
+    acc.fx += static_cast<std::int64_t>(fx), acc.fy += static_cast<std::int64_t>(fy);
+    acc.fz += static_cast<std::int64_t>(fz), acc.n += n;
   }
 
   [[nodiscard]] static std::uint64_t hash(std::uint64_t key) noexcept {
@@ -503,8 +498,8 @@ class VoxelDownsampler {
   alignas(32) std::int32_t q_[3][kPad + kBlock] = {};
   alignas(32) std::uint32_t e_[3][kBlock + 8] = {};
   std::uint64_t starts_ = 0;
-  // The last stretch of the last block, not yet in its accumulator (see add_stretches).
-  bool has_pending_ = false;
+  // The last stretch of the last block, not yet in its accumulator (see add_stretches); none
+  // when pending_n_ is 0.
   std::int32_t pending_q_[3] = {0, 0, 0};
   std::uint64_t pending_f_[3] = {0, 0, 0};
   std::int64_t pending_n_ = 0;
