@@ -35,6 +35,11 @@ class BoxOverlapCost {
   explicit BoxOverlapCost(const Params& p) : params_(p) { params_.validate(); }
   BoxOverlapCost(BoxOverlap overlap, double min_overlap) : BoxOverlapCost(Params{overlap, min_overlap}) {}
 
+  /// The largest cost a pair can have, 1 − `min_overlap` (the tracker's default threshold).
+  [[nodiscard]] double max_cost(int /*measurement_dim*/) const noexcept {
+    return 1.0 - params_.min_overlap;
+  }
+
   template <class View, class Det>
   [[nodiscard]] std::optional<double> operator()(const View& v, const Det& d) const {
     double overlap = 0.0;

@@ -29,6 +29,13 @@ concept Cost = std::copy_constructible<C> && requires(const C& c, const View& v,
   { c(v, d) } -> std::convertible_to<std::optional<double>>;
 };
 
+/// Costs that know their own gate: `c.max_cost(measurement_dim)` is the largest cost a pair can
+/// have (the tracker's default threshold, in the cost's units).
+template <class C>
+concept BoundedCost = requires(const C& c, int measurement_dim) {
+  { c.max_cost(measurement_dim) } -> std::convertible_to<double>;
+};
+
 /// The weighted sum of several costs; gated out when any of them is.
 template <class... Costs>
 class SumCost {
@@ -42,6 +49,14 @@ class SumCost {
   template <class View, class Det>
   [[nodiscard]] std::optional<double> operator()(const View& v, const Det& d) const {
     return sum(v, d, std::index_sequence_for<Costs...>{});
+  }
+
+  /// The weighted sum of the parts' gates (e.g. a χ² gate with weight 1 plus a distance gate
+  /// with weight 0 gives the χ² gate).
+  [[nodiscard]] double max_cost(int measurement_dim) const
+    requires(BoundedCost<Costs> && ...)
+  {
+    return bound(measurement_dim, std::index_sequence_for<Costs...>{});
   }
 
  private:
@@ -64,6 +79,11 @@ class SumCost {
     return total;
   }
 
+  template <std::size_t... I>
+  double bound(int measurement_dim, std::index_sequence<I...>) const {
+    return (0.0 + ... + (weights_[I] == 0.0 ? 0.0 : weights_[I] * std::get<I>(costs_).max_cost(measurement_dim)));
+  }
+
   std::tuple<Costs...> costs_;
   std::array<double, sizeof...(Costs)> weights_{};
 };
@@ -79,6 +99,13 @@ class GatedCost {
   [[nodiscard]] std::optional<double> operator()(const View& v, const Det& d) const {
     if (!gate_(v, d)) return std::nullopt;
     return cost_(v, d);
+  }
+
+  /// The inner cost's gate.
+  [[nodiscard]] double max_cost(int measurement_dim) const
+    requires BoundedCost<Inner>
+  {
+    return cost_.max_cost(measurement_dim);
   }
 
  private:
@@ -101,6 +128,13 @@ class LabelGate {
         a == b || (unknown_matches_any_ && (a == kUnknownClass || b == kUnknownClass));
     if (!compatible) return std::nullopt;
     return cost_(v, d);
+  }
+
+  /// The inner cost's gate.
+  [[nodiscard]] double max_cost(int measurement_dim) const
+    requires BoundedCost<Inner>
+  {
+    return cost_.max_cost(measurement_dim);
   }
 
  private:

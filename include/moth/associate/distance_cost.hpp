@@ -5,6 +5,7 @@
 /// with a χ² gate.
 
 #include <Eigen/Core>
+#include <Eigen/LU>  // determinant() (add_log_det)
 #include <algorithm>
 #include <array>
 #include <type_traits>
@@ -31,6 +32,11 @@ class EuclideanCost {
   EuclideanCost() = default;
   explicit EuclideanCost(const Params& p) : params_(p) { params_.validate(); }
   explicit EuclideanCost(double max_distance) : EuclideanCost(Params{max_distance}) {}
+
+  /// The largest cost a pair can have, `max_distance` (the tracker's default threshold).
+  [[nodiscard]] double max_cost(int /*measurement_dim*/) const noexcept {
+    return params_.max_distance;
+  }
 
   template <class View, class Det>
   [[nodiscard]] std::optional<double> operator()(const View& v, const Det& d) const {
@@ -72,6 +78,9 @@ class MahalanobisCost {
 
   /// The gate (χ² quantile) for a measurement of `dof` dimensions.
   [[nodiscard]] double gate(int dof) const { return gates_.at(static_cast<std::size_t>(dof - 1)); }
+  /// The largest cost a pair can have: the gate for `measurement_dim` (without `add_log_det`;
+  /// with it the cost has no fixed bound, and the gate is still the natural threshold).
+  [[nodiscard]] double max_cost(int measurement_dim) const { return gate(measurement_dim); }
 
   template <class View, class Det>
   [[nodiscard]] std::optional<double> operator()(const View& v, const Det& d) const {

@@ -45,8 +45,12 @@ enum class TrackScore {
 
 /// Tracker parameters (policies carry their own).
 struct TrackerParams {
-  /// Pairs costing more than this are never made (policy units: metres, 1 − IoU, χ², ...).
-  double max_cost = 1.0;
+  /// Pairs costing more than this are never made, in the cost's units (metres, 1 − IoU, χ², ...).
+  /// Unset: the cost's own gate, `cost.max_cost(measurement_dim)` (`MahalanobisCost`: its χ²
+  /// quantile; `EuclideanCost`: its distance; `BoxOverlapCost`: 1 − its minimum overlap;
+  /// combinators combine their parts'); a cost without one makes the tracker's constructor throw,
+  /// so that no unit-less default can reject correct pairs silently.
+  std::optional<double> max_cost;
   /// Associate per class label (pairs only within a class; the UAV study's rule).
   bool per_label = false;
   /// Window of the majority label vote (25 in the HMD study).
@@ -59,19 +63,22 @@ struct TrackerParams {
   /// are associated only with the tracks left unmatched by the others, under
   /// `second_stage_max_cost`, and never start a track. `-inf` (default) disables it.
   double second_stage_below = -std::numeric_limits<double>::infinity();
-  double second_stage_max_cost = 1.0;
+  std::optional<double> second_stage_max_cost;  ///< Unset: `max_cost`.
   /// Tracks whose score is below this are not reported (they live on and may rise above it):
   /// a tracker that knows its confidences reports only the tracks it believes in.
   double min_report_score = -std::numeric_limits<double>::infinity();
 
   void validate() const {
-    if (!std::isfinite(max_cost)) raise_invalid("TrackerParams: max_cost = ", max_cost, " must be finite");
+    if (max_cost && !std::isfinite(*max_cost)) {
+      raise_invalid("TrackerParams: max_cost = ", *max_cost, " must be finite");
+    }
     if (label_window < 1) raise_invalid("TrackerParams: label_window = ", label_window, " must be >= 1");
     if (std::isnan(min_birth_score)) raise_invalid("TrackerParams: min_birth_score is NaN");
     if (std::isnan(min_report_score)) raise_invalid("TrackerParams: min_report_score is NaN");
     if (std::isnan(second_stage_below)) raise_invalid("TrackerParams: second_stage_below is NaN");
-    if (!std::isfinite(second_stage_max_cost)) {
-      raise_invalid("TrackerParams: second_stage_max_cost = ", second_stage_max_cost, " must be finite");
+    if (second_stage_max_cost && !std::isfinite(*second_stage_max_cost)) {
+      raise_invalid("TrackerParams: second_stage_max_cost = ", *second_stage_max_cost,
+                    " must be finite");
     }
     if (!(score_ema_alpha > 0.0 && score_ema_alpha <= 1.0)) {
       raise_invalid("TrackerParams: score_ema_alpha = ", score_ema_alpha, " must be in (0, 1]");
@@ -127,6 +134,18 @@ class Tracker {
         lifecycle_(std::move(lifecycle)),
         measurer_(std::move(measurer)) {
     params_.validate();
+    if (!params_.max_cost) {
+      if constexpr (BoundedCost<C>) {
+        params_.max_cost = cost_.max_cost(F::kMeasurementDim);
+        if (!std::isfinite(*params_.max_cost)) {
+          raise_invalid("Tracker: TrackerParams.max_cost is unset and the cost's own gate is ",
+                        *params_.max_cost, "; set max_cost, or give the cost a finite gate");
+        }
+      } else {
+        raise_invalid("Tracker: TrackerParams.max_cost is unset and this cost type has no "
+                      "max_cost(measurement_dim); set max_cost in the cost's units");
+      }
+    }
   }
 
   /// Processes one frame of detections taken at `t` and returns the tracks reported this frame
@@ -163,10 +182,11 @@ class Tracker {
     for (int j = 0; j < m; ++j) (detections[j].score >= params_.second_stage_below ? high_ : low_).push_back(j);
     all_rows_.resize(n);
     for (int i = 0; i < n; ++i) all_rows_[i] = i;
-    Association assoc = associate_subset(all_rows_, high_, detections, params_.max_cost);
+    Association assoc = associate_subset(all_rows_, high_, detections, *params_.max_cost);
     if (!low_.empty() && !assoc.unmatched_tracks.empty()) {
       const std::vector<int> rows = assoc.unmatched_tracks;
-      const Association second = associate_subset(rows, low_, detections, params_.second_stage_max_cost);
+      const Association second = associate_subset(
+          rows, low_, detections, params_.second_stage_max_cost.value_or(*params_.max_cost));
       assoc.pairs.insert(assoc.pairs.end(), second.pairs.begin(), second.pairs.end());
       assoc.unmatched_tracks = second.unmatched_tracks;
     }
@@ -233,6 +253,8 @@ class Tracker {
       if (e.record.id == id) return &e.filter;
     return nullptr;
   }
+  /// The pair threshold in use: `TrackerParams::max_cost`, or the cost's own gate.
+  [[nodiscard]] double max_cost() const noexcept { return *params_.max_cost; }
   /// The cost matrix of the last frame (live tracks before deletion × detections; +inf gated).
   [[nodiscard]] const Eigen::MatrixXd& last_costs() const noexcept { return cost_matrix_; }
   [[nodiscard]] const TrackerParams& params() const noexcept { return params_; }
