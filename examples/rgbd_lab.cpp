@@ -63,6 +63,7 @@
 #include <moth/map/hashed_occupancy_map.hpp>
 #include <moth/opencv/image_view.hpp>
 #include <moth/pipeline/voxel_motion_pipeline.hpp>
+#include <moth/pipeline/voxel_motion_presets.hpp>
 #include <moth/sensor/depth_to_cloud.hpp>
 #include <moth/sensor/pinhole_camera.hpp>
 #include <opencv2/core.hpp>
@@ -483,17 +484,15 @@ int run(int argc, char** argv) {
   k.fy = calib.depth_K(1, 1);
   k.cx = calib.depth_K(0, 2);
   k.cy = calib.depth_K(1, 2);
-  const moth::PinholeCamera camera(k);
-
-  moth::DepthToCloudParams cloud;
-  cloud.encoding = moth::DepthEncoding::kZ;
-  cloud.depth_scale = calib.depth_unit_m;
-  cloud.min_depth = 0.4f;  // below the Asus's working range (about 0.5 m)
-  // Not 5 m: the back of the room is 6-8 m away, and only beams that end there observe the free
-  // space in front of it; cut at 5 m, that space stays unknown and a person walking there is
-  // "unknown -> occupied", i.e. static (case 4): 12 short tracks instead of 8.
-  cloud.max_depth = 8.0f;
-  cloud.downsample_voxel = 0.05f;  // half the map voxel
+  // The library's RGB-D preset: z-depth, 0.4-8 m, 5 cm downsampling, 10 cm map voxels, endpoints
+  // beyond 6 m only clear their beams. On this sequence: the back of the room is 6-8 m away, and
+  // only beams that end there observe the free space in front of it (cut at 5 m, that space stays
+  // unknown and a person walking there is "unknown -> occupied", i.e. static: 12 short tracks
+  // instead of 8); the far wall and windows, whose depth drifts by 0.1-0.3 m, cannot create
+  // dynamic voxels beyond 6 m.
+  moth::VoxelMotionPreset<moth::PinholeCamera> preset = moth::presets::rgbd_z_depth(k, calib.depth_unit_m);
+  const moth::PinholeCamera& camera = preset.camera;
+  const moth::DepthToCloudParams& cloud = preset.config.cloud;
 
   // 1. Floor and world frame from the empty first frame (optical frame, identity pose), from the
   // points within 5 m, whose depth is more accurate.
@@ -517,29 +516,19 @@ int run(int argc, char** argv) {
               floor->inliers, pts.size(), kPlaneTolerance, floor->d, pitch, floor->n.x(), floor->n.y(), floor->n.z());
   const ColorProjector colour_camera(calib, T_world_camera);
 
-  // 2. The pipeline.
-  moth::VoxelMotionParams params;
-  params.cloud = cloud;
-  params.tracked_labels = {moth::classes::kPerson};
-  params.map_updates = true;  // frame 0 always builds the map
-  // The tracker keeps the library defaults (measurement sigma 0.08 m, acceleration noise
-  // 1 m^2/s^3, 0.8 m gate, confirmed after 2 hits in 3 frames, deleted after 15 misses): sigma
-  // 0.15 / noise 4 and max_misses 4-8 gave the same 8 tracks once the classifier below was set; a
-  // larger gate (1.0 m) let the track of a person leaving through the door pick up the next one
-  // coming in (an identity switch).
-  moth::HashedOccupancyMapParams map_params;
-  map_params.resolution = kVoxel;
-  // Endpoints beyond 6 m (the far wall and windows, whose depth drifts by 0.1-0.3 m) only clear
-  // their beams: their drift cannot create dynamic voxels, and the free space they observe stays
-  // (with the map frozen: 9 instead of 10 tracks, the false one in the empty room shorter).
-  map_params.max_range = 6.0f;
+  // 2. The pipeline: the preset, with map updates from frame 0 (which always builds the map). The
+  // tracker keeps the preset's (measurement sigma 0.08 m, acceleration noise 1 m^2/s^3, 0.8 m
+  // gate, confirmed after 2 hits in 3 frames, deleted after 15 misses): sigma 0.15 / noise 4 and
+  // max_misses 4-8 gave the same 8 tracks once the classifier below was set; a larger gate
+  // (1.0 m) let the track of a person leaving through the door pick up the next one coming in
+  // (an identity switch).
+  preset.config.pipeline.map_updates = true;
   // People: the library's indoor classes, but a person cluster must reach 1.3 m above the floor
   // (0.9 m): a person whose legs and upper body fall apart into two clusters behind a desk gave
   // two "person" detections (legs 0.6-0.9 m tall, top 0.9-1.2 m) and a duplicate track (9 -> 8).
   std::vector<moth::SizeClass> classes = moth::indoor_hri_classes();
   classes[0].top.lo = 1.3f;
-  moth::VoxelMotionPipeline<moth::PinholeCamera> pipeline(camera, moth::HashedOccupancyMap(map_params), params,
-                                                          moth::SizeRatioClassifier(classes));
+  auto pipeline = moth::VoxelMotionPipeline(preset).with_classifier(moth::SizeRatioClassifier(classes));
 
   std::map<moth::TrackId, TrackStats> stats;
   std::vector<cv::Mat> montage_tiles;

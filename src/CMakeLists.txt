@@ -1,7 +1,8 @@
 # moth::tools: the non-template code (metrics, file formats), and the command-line tools.
-# Library sources are every src/<area>/*.cpp except src/tools/, whose files are one program each.
+# Library sources are every src/<area>/*.cpp (eval, io, and tools: the engines behind the
+# programs) except src/programs/, whose files are one program each.
 file(GLOB MOTH_TOOLS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
-list(FILTER MOTH_TOOLS_SOURCES EXCLUDE REGEX "/src/tools/")
+list(FILTER MOTH_TOOLS_SOURCES EXCLUDE REGEX "/src/programs/")
 
 add_library(moth_tools STATIC ${MOTH_TOOLS_SOURCES})
 add_library(moth::tools ALIAS moth_tools)
@@ -10,7 +11,7 @@ set_target_properties(moth_tools PROPERTIES EXPORT_NAME tools OUTPUT_NAME moth_t
 target_link_libraries(moth_tools PUBLIC moth_core)
 moth_set_warnings(moth_tools)
 
-file(GLOB MOTH_TOOL_PROGRAMS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
+file(GLOB MOTH_TOOL_PROGRAMS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/programs/*.cpp)
 if(NOT MOTH_BUILD_PROGRAMS)
   set(MOTH_TOOL_PROGRAMS)
 endif()

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <moth/pipeline/voxel_motion_pipeline.hpp>
+#include <moth/pipeline/voxel_motion_presets.hpp>
 #include <moth/sensor/pinhole_camera.hpp>
 #include <moth/sim/depth_camera.hpp>
 #include <moth/sim/scenarios.hpp>
@@ -17,9 +18,7 @@ namespace {
 
 struct Setup {
   moth::sim::DepthCameraParams camera;
-  float resolution;
-  float downsample;
-  float max_depth;
+  moth::VoxelMotionConfig (*config)();  ///< The sensor's preset.
 };
 
 struct Frames {
@@ -49,15 +48,9 @@ Frames render(const moth::sim::DepthCameraParams& cp) {
 void BM_VoxelMotionFrame(benchmark::State& state, Setup setup) {
   const Frames frames = render(setup.camera);
   const auto& cp = setup.camera;
-  moth::VoxelMotionParams params;
-  params.cloud.max_depth = setup.max_depth;
-  params.cloud.downsample_voxel = setup.downsample;
-  params.centre_offset = 0.1;
-  moth::HashedOccupancyMapParams mp;
-  mp.resolution = setup.resolution;
-  moth::VoxelMotionPipeline<moth::PinholeCamera> pipeline(
+  moth::VoxelMotionPipeline pipeline(moth::VoxelMotionPreset<moth::PinholeCamera>{
       moth::PinholeCamera(moth::PinholeIntrinsics{cp.width, cp.height, cp.fx, cp.fy, cp.cx, cp.cy}),
-      moth::HashedOccupancyMap(mp), params);
+      setup.config()});
   double t = 0.0;
   for (const auto& f : frames.mapping) {
     (void)pipeline.step(f.depth.view(), f.T_world_sensor, moth::Timestamp::from_seconds(t));
@@ -80,10 +73,13 @@ void BM_VoxelMotionFrame(benchmark::State& state, Setup setup) {
 }
 
 // AHAT reports range modulo 1.055 m: only the first metre is unambiguous (hands, a close person).
-BENCHMARK_CAPTURE(BM_VoxelMotionFrame, ahat_512x512_5cm, Setup{moth::sim::hololens2_ahat(), 0.05f, 0.025f, 1.05f})
+// The presets: AHAT 5 cm voxels, 2.5 cm downsampling, depth to 1.05 m; long throw 10 cm voxels,
+// 5 cm downsampling, depth to 6 m.
+BENCHMARK_CAPTURE(BM_VoxelMotionFrame, ahat_512x512_5cm,
+                  Setup{moth::sim::hololens2_ahat(), &moth::presets::hololens2_ahat_config})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_VoxelMotionFrame, long_throw_320x288_10cm,
-                  Setup{moth::sim::hololens2_long_throw(), 0.1f, 0.05f, 6.0f})
+                  Setup{moth::sim::hololens2_long_throw(), &moth::presets::hololens2_long_throw_config})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -10,7 +10,7 @@
 #include <map>
 #include <moth/io/kitti.hpp>
 #include <moth/io/seqmap.hpp>
-#include <moth/pipeline/kitti_tracking.hpp>
+#include <moth/tools/kitti_tracking.hpp>
 
 namespace fs = std::filesystem;
 

@@ -1,4 +1,6 @@
 #pragma once
 /// \file
-/// Facade for classifiers: the size/ratio cluster classifier (Azim & Aycard).
+/// Facade for classifiers: the `ClusterClassifier` concept and the size/ratio
+/// cluster classifier (Azim & Aycard).
+#include "moth/classify/cluster_classifier.hpp"
 #include "moth/classify/size_ratio_classifier.hpp"

@@ -13,3 +13,4 @@
 #include "moth/segment.hpp"
 #include "moth/classify.hpp"
 #include "moth/pipeline/voxel_motion_pipeline.hpp"
+#include "moth/pipeline/voxel_motion_presets.hpp"

@@ -1,4 +1,7 @@
 #pragma once
 /// \file
-/// Facade for segmentation: region growing over voxel sets.
+/// Facade for segmentation: voxel clusters, the `VoxelClusterer` concept and region
+/// growing over voxel sets.
+#include "moth/segment/voxel_cluster.hpp"
+#include "moth/segment/voxel_clusterer.hpp"
 #include "moth/segment/voxel_regions.hpp"

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "moth/pipeline/voxel_motion_pipeline.hpp"
-#include "moth/pipeline/voxel_study.hpp"
+#include "moth/pipeline/voxel_motion_presets.hpp"
 #include "moth/sensor/pinhole_camera.hpp"
 #include "moth/sim/depth_camera.hpp"
 #include "moth/sim/ground_truth.hpp"
@@ -30,11 +30,12 @@ ArmRun run_cell(const std::string& rig_name) {
   const sim::Scenario sc = sim::robot_arm_cell();
   const sim::DepthCameraParams& cp = sc.camera;
   const sim::DepthCamera camera(cp);
-  VoxelMotionParams params = VoxelStudyOptions::default_pipeline();
-  params.tracked_labels.clear();  // track whatever the classifier calls it: the label is checked
-  VoxelMotionPipeline<PinholeCamera> pipeline(
-      PinholeCamera(PinholeIntrinsics{cp.width, cp.height, cp.fx, cp.fy, cp.cx, cp.cy}), HashedOccupancyMap{},
-      params);
+  // The simulated camera is a HoloLens 2 long-throw one: its preset, with every cluster tracked
+  // whatever the classifier calls it (the label is checked).
+  auto preset =
+      presets::hololens2_long_throw(PinholeCamera(PinholeIntrinsics{cp.width, cp.height, cp.fx, cp.fy, cp.cx, cp.cy}));
+  preset.config.pipeline.tracked_labels.clear();
+  VoxelMotionPipeline pipeline(preset);
   const sim::AnyRig& rig = sc.rig(rig_name);
   sim::Rng rng(5);
   ArmRun r;

@@ -16,7 +16,8 @@
 
 #include "moth/core/error.hpp"
 #include "moth/core/types.hpp"
-#include "moth/segment/voxel_regions.hpp"
+#include "moth/classify/cluster_classifier.hpp"
+#include "moth/segment/voxel_cluster.hpp"
 
 namespace moth {
 
@@ -47,12 +48,6 @@ struct SizeClass {
   };
 }
 
-/// A cluster classifier: `classify(cluster, floor_z) -> ClassId`.
-template <class C>
-concept ClusterClassifier = requires(const C& c, const VoxelCluster& cluster, float floor_z) {
-  { c.classify(cluster, floor_z) } -> std::convertible_to<ClassId>;
-};
-
 /// Size and ratio rules per class (see the file comment).
 class SizeRatioClassifier {
  public:
@@ -79,6 +74,10 @@ class SizeRatioClassifier {
       }
     }
     return kUnknownClass;
+  }
+  /// `ClusterClassifier` form: the rules read the cluster's extent and the floor height only.
+  [[nodiscard]] ClassId classify(const ClusterObservation& observation) const {
+    return classify(observation.cluster, observation.floor_z);
   }
   [[nodiscard]] const std::vector<SizeClass>& classes() const noexcept { return classes_; }
 

@@ -2,7 +2,7 @@
 /// \file
 /// Region growing over a set of voxels: connected components under the 6-, 18- or
 /// 26-neighbourhood, small components discarded — the clustering step of the voxel detector
-/// (Azim & Aycard, IV 2012; paper 000 section 5: "clustered using a region growing algorithm,
+/// (Azim & Aycard, IV 2012; the HMD study, section 5: "clustered using a region growing algorithm,
 /// with clusters not containing enough voxels being discarded").
 
 #include <Eigen/Core>
@@ -16,6 +16,8 @@
 
 #include "moth/core/error.hpp"
 #include "moth/geometry/voxel_key.hpp"
+#include "moth/segment/voxel_cluster.hpp"
+#include "moth/segment/voxel_clusterer.hpp"
 
 namespace moth {
 
@@ -29,16 +31,6 @@ struct RegionGrowingParams {
     }
     require_in_range("RegionGrowingParams.min_voxels", min_voxels, 1, 100000000);
   }
-};
-
-/// A connected set of voxels with its extent (world frame, metres).
-struct VoxelCluster {
-  std::vector<VoxelKey> voxels;  ///< Sorted.
-  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  ///< Mean of the voxel centres.
-  Eigen::Vector3f min = Eigen::Vector3f::Zero();       ///< Lower corner of the voxels' hull.
-  Eigen::Vector3f max = Eigen::Vector3f::Zero();       ///< Upper corner.
-  /// Edge lengths of the axis-aligned box, m.
-  [[nodiscard]] Eigen::Vector3f size() const { return max - min; }
 };
 
 /// Connected components of `voxels` (duplicates ignored) at grid edge `resolution` (m), each
@@ -105,5 +97,25 @@ struct VoxelCluster {
   }
   return out;
 }
+
+/// `grow_regions` as a `VoxelClusterer` policy (the voxel pipeline's default clusterer).
+class RegionGrowingClusterer {
+ public:
+  RegionGrowingClusterer() = default;
+  /// Validates `params` (throws `InvalidArgument`).
+  explicit RegionGrowingClusterer(const RegionGrowingParams& params) : params_(params) {
+    params_.validate();
+  }
+  [[nodiscard]] std::vector<VoxelCluster> cluster(std::span<const VoxelKey> voxels,
+                                                  float resolution) const {
+    return grow_regions(voxels, resolution, params_);
+  }
+  [[nodiscard]] const RegionGrowingParams& params() const noexcept { return params_; }
+
+ private:
+  RegionGrowingParams params_{};
+};
+
+static_assert(VoxelClusterer<RegionGrowingClusterer>);
 
 }  // namespace moth

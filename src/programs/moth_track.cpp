@@ -19,7 +19,7 @@
 
 #include "moth/io/kitti.hpp"
 #include "moth/io/seqmap.hpp"
-#include "moth/pipeline/kitti_tracking.hpp"
+#include "moth/tools/kitti_tracking.hpp"
 
 namespace fs = std::filesystem;
 

@@ -12,7 +12,7 @@
 #include <string_view>
 
 #include "moth/eval/hota.hpp"
-#include "moth/pipeline/sim_tracking.hpp"
+#include "moth/tools/sim_tracking.hpp"
 
 #ifdef MOTH_HAVE_OPENCV
 #include <opencv2/imgcodecs.hpp>

@@ -9,7 +9,7 @@
 #include <moth/eval/kitti_ab3dmot.hpp>
 #include <moth/io/seqmap.hpp>
 #include <sstream>
-#include <moth/pipeline/kitti_tracking.hpp>
+#include <moth/tools/kitti_tracking.hpp>
 
 #include "support/data_dir.hpp"
 

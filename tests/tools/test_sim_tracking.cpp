@@ -5,7 +5,7 @@
 
 #include <moth/core/error.hpp>
 #include <moth/eval/hota.hpp>
-#include <moth/pipeline/sim_tracking.hpp>
+#include <moth/tools/sim_tracking.hpp>
 
 namespace {
 

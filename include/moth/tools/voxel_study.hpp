@@ -1,6 +1,7 @@
 #pragma once
 /// \file
-/// The HMD study's protocols on simulated data (paper 000 section 7 and Table 1). A HoloLens 2
+/// The HMD study's protocols on simulated data (Bösing, Puljiz & Hein, "MOTH: Moving Object
+/// Tracking via Head-Mounted Displays", VAM-HRI 2023, section 7 and Table 1). A HoloLens 2
 /// long-throw depth camera maps an empty room while worn, is put on a table, and a person walks
 /// in view: either inside a tracking area for 97 s with stops (Experiment 3, where Table 1 comes
 /// from: `sim::hmd_tracking_scene`) or entering and leaving the view six times in ~75 s
@@ -17,6 +18,7 @@
 
 #include "moth/eval/position_error.hpp"
 #include "moth/pipeline/voxel_motion_pipeline.hpp"
+#include "moth/pipeline/voxel_motion_presets.hpp"
 
 namespace moth {
 
@@ -40,8 +42,9 @@ struct VoxelStudyOptions {
   /// protocol's (`tracking_seconds`).
   std::optional<double> tracking_duration;
   double rate_hz = 5.0;            ///< Depth frame rate (long throw: 5 Hz), in (0, 60].
-  float resolution = 0.1f;         ///< Map voxel edge, m (the study: 0.1 m).
-  VoxelMotionParams pipeline = default_pipeline();  ///< Everything else.
+  /// The pipeline's stages: the HoloLens 2 long-throw preset (10 cm voxels, the study's) with
+  /// `centre_offset` 0.1 m (see `default_pipeline`).
+  VoxelMotionConfig pipeline = default_pipeline();
   /// A track position farther than this (m) from the person is a false position, not an error.
   double gate = 1.0;
   void validate() const;
@@ -51,8 +54,11 @@ struct VoxelStudyOptions {
   /// `tracking_duration`, or the protocol's: 97 s (kTracking, the study's) or 75 s (kEntries;
   /// the study: about 1 min 15 s).
   [[nodiscard]] double tracking_seconds() const;
-  /// The pipeline settings moth's results are reported with.
-  [[nodiscard]] static VoxelMotionParams default_pipeline();
+  /// The pipeline settings moth's results are reported with: `presets::hololens2_long_throw`
+  /// with `centre_offset` = 0.1 m. The offset moves each detection from the visible surface
+  /// towards the body's centre; 0.1 m was chosen for this simulator's ground-truth point (the
+  /// centre of the box around the body parts), so it is the study tool's choice, not a preset's.
+  [[nodiscard]] static VoxelMotionConfig default_pipeline();
 };
 
 /// A reported track position with no person within the gate.

@@ -1,4 +1,4 @@
-#include "moth/pipeline/voxel_study.hpp"
+#include "moth/tools/voxel_study.hpp"
 
 #include <chrono>
 #include <map>
@@ -28,21 +28,17 @@ void VoxelStudyOptions::validate() const {
   const double min_tracking = protocol == StudyProtocol::kEntries ? 40.0 : 10.0;
   require_in_range("VoxelStudyOptions.tracking_duration", tracking_seconds(), min_tracking, 600.0);
   require_in_range("VoxelStudyOptions.rate_hz", rate_hz, 0.1, 60.0);
-  require_in_range("VoxelStudyOptions.resolution", resolution, 0.01f, 1.0f);
   require_positive("VoxelStudyOptions.gate", gate);
   pipeline.validate();
 }
 
-VoxelMotionParams VoxelStudyOptions::default_pipeline() {
-  VoxelMotionParams p;
-  p.cloud.encoding = DepthEncoding::kRadial;  // HoloLens research mode reports range
-  p.cloud.min_depth = 0.2f;
-  p.cloud.max_depth = 6.0f;
-  p.cloud.downsample_voxel = 0.05f;
-  // A depth camera sees the near half of a person; the centre lies about half a torso depth
-  // (0.2–0.25 m) behind the visible surface.
-  p.centre_offset = 0.1;
-  return p;
+VoxelMotionConfig VoxelStudyOptions::default_pipeline() {
+  VoxelMotionConfig c = presets::hololens2_long_throw_config();
+  // A depth camera sees the near half of a person; the simulator's ground truth (the centre of
+  // the box around the body parts) lies about half a torso depth (0.2–0.25 m) behind the
+  // visible surface.
+  c.pipeline.centre_offset = 0.1;
+  return c;
 }
 
 namespace {
@@ -83,11 +79,8 @@ VoxelStudyReport run_voxel_study(const VoxelStudyOptions& o) {
   const sim::AnyRig& rig = scenario.rig("hmd");
   const PinholeCamera model(PinholeIntrinsics{cam_params.width, cam_params.height, cam_params.fx, cam_params.fy,
                                               cam_params.cx, cam_params.cy});
-  HashedOccupancyMapParams mp;
-  mp.resolution = o.resolution;
-  mp.max_range = -1.0f;
-  RunState runs[2] = {RunState(Pipeline(model, HashedOccupancyMap(mp), o.pipeline), true),
-                      RunState(Pipeline(model, HashedOccupancyMap(mp), o.pipeline), false)};
+  const VoxelMotionPreset<PinholeCamera> preset{model, o.pipeline};
+  RunState runs[2] = {RunState(Pipeline(preset), true), RunState(Pipeline(preset), false)};
   // Both scenes: the headset is put down at the end of mapping, and the person appears once
   // it rests on the table. The put-down already counts as tracking (map frozen, nobody there).
   const double tracking_start = o.mapping_seconds();

@@ -2,7 +2,7 @@
 
 #include <cstdint>
 
-#include "moth/pipeline/voxel_study.hpp"
+#include "moth/tools/voxel_study.hpp"
 
 namespace moth {
 namespace {

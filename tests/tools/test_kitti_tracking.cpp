@@ -4,7 +4,7 @@
 
 #include <map>
 #include <moth/io/kitti_box.hpp>
-#include <moth/pipeline/kitti_tracking.hpp>
+#include <moth/tools/kitti_tracking.hpp>
 #include <set>
 
 namespace {

@@ -1,4 +1,4 @@
-#include "moth/pipeline/sim_tracking.hpp"
+#include "moth/tools/sim_tracking.hpp"
 
 #include <chrono>
 

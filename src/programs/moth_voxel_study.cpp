@@ -10,7 +10,7 @@
 #include <exception>
 #include <string>
 
-#include "moth/pipeline/voxel_study.hpp"
+#include "moth/tools/voxel_study.hpp"
 
 namespace {
 
@@ -81,8 +81,8 @@ int main(int argc, char** argv) {
     else if (a == "--mapping") o.mapping_duration = std::atof(v);
     else if (a == "--tracking") o.tracking_duration = std::atof(v);
     else if (a == "--rate") o.rate_hz = std::atof(v);
-    else if (a == "--offset") o.pipeline.centre_offset = std::atof(v);
-    else if (a == "--resolution") o.resolution = static_cast<float>(std::atof(v));
+    else if (a == "--offset") o.pipeline.pipeline.centre_offset = std::atof(v);
+    else if (a == "--resolution") o.pipeline.map.resolution = static_cast<float>(std::atof(v));
     else if (a == "--hold") o.pipeline.differencer.hold_frames = std::atoi(v);
     else {
       usage();

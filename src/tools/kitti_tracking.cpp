@@ -1,4 +1,4 @@
-#include "moth/pipeline/kitti_tracking.hpp"
+#include "moth/tools/kitti_tracking.hpp"
 
 #include <algorithm>
 #include <charconv>
