@@ -37,7 +37,10 @@ foreach(group IN LISTS groups)
 endforeach()
 
 # Compile-fail tests: tests/compile_fail/<name>.cpp must fail to compile, and the compiler's
-# output must contain the text on its first line after "// expect: ".
+# output must contain the text on its first line after "// expect: " (a regular expression; ctest
+# ignores the exit code, so the text must be one only a failed compile prints). A file that
+# mentions MOTH_GOOD_TWIN also has a good twin: compiled with -DMOTH_GOOD_TWIN (which adds the
+# member the bad type lacks) it must compile, so the failure is the concept's and nothing else.
 get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 file(GLOB compile_fail_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/compile_fail/*.cpp)
 foreach(source IN LISTS compile_fail_sources)
@@ -51,4 +54,9 @@ foreach(source IN LISTS compile_fail_sources)
   add_test(NAME compile_fail.${name}
            COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only ${include_flags} ${source})
   set_tests_properties(compile_fail.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${expect}")
+  file(STRINGS ${source} twin_line REGEX "MOTH_GOOD_TWIN" LIMIT_COUNT 1)
+  if(twin_line)
+    add_test(NAME compile_fail.${name}.good_twin
+             COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only -DMOTH_GOOD_TWIN ${include_flags} ${source})
+  endif()
 endforeach()
