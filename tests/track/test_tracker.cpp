@@ -103,12 +103,27 @@ TEST(Tracker, DeletesAfterMaxMissesAndNeverReusesIds) {
   EXPECT_EQ(seen.size(), 2u);
 }
 
+// A detection seen once, far from the target, starts a tentative track that is never reported,
+// while the target seen every frame is reported from its third hit on (confirm 3 of 3). Checking
+// the target too keeps a tracker that reports nothing from passing.
 TEST(Tracker, OneOffFalsePositiveIsNeverReported) {
   auto tracker = make_tracker();
   for (int f = 0; f < 10; ++f) {
     std::vector<Det2> dets{det2(0, 0)};
     if (f == 4) dets.push_back(det2(10, 10));
-    for (const auto& t : tracker.step(dets, at(f))) EXPECT_EQ(t.id, 0);
+    const auto& out = tracker.step(dets, at(f));
+    // The false positive was not gated away before birth: it lives as a track in its frame.
+    if (f == 4) {
+      EXPECT_EQ(tracker.num_live_tracks(), 2u);
+    }
+    if (f < 2) {
+      EXPECT_TRUE(out.empty()) << "frame " << f;
+      continue;
+    }
+    ASSERT_EQ(out.size(), 1u) << "frame " << f << ": the target alone";
+    EXPECT_EQ(out[0].id, 0) << "frame " << f;
+    EXPECT_NEAR(out[0].state(0), 0.0, 0.05) << "frame " << f;
+    EXPECT_NEAR(out[0].state(1), 0.0, 0.05) << "frame " << f;
   }
 }
 
