@@ -327,9 +327,129 @@ TEST(LinearAssignment, SolverReuseAndFloatInput) {
   }
 }
 
+// An optimality certificate for an assignment of every row of a wide cost matrix (n <= m, all
+// entries finite), independent of the solver: dual potentials u (rows), v (columns) of the LP
+//   min sum c_ij x_ij   s.t.  sum_j x_ij = 1,  sum_i x_ij <= 1,  x >= 0,
+// that are feasible (u_i + v_j <= c_ij, v_j <= 0), tight on the pairs made (u_i + v_j = c_ij)
+// and zero on the free columns. Then the dual objective sum u + sum v equals the assignment's
+// cost, and by weak duality no assignment costs less.
+//
+// The potentials come from shortest paths (Bellman-Ford from a virtual source at 0) in the
+// residual graph of the assignment, rows contracted into their columns: an arc j(i) -> j of
+// weight c_ij - c_i,j(i) (row i leaves its column j(i) for j), an arc free column -> sink and
+// sink -> assigned column, both 0. They exist iff that graph has no negative cycle, i.e. iff
+// no exchange along alternating paths or cycles lowers the cost. With d the distances,
+// v_j = min(0, d_j - d_sink) and u_i = c_i,j(i) - v_j(i). Whatever the search returns, the
+// certificate is only accepted after the explicit checks on the original matrix.
+::testing::AssertionResult has_dual_certificate(const Eigen::MatrixXd& c,
+                                                const std::vector<int>& row_to_col,
+                                                double tol = 1e-9) {
+  const int n = static_cast<int>(c.rows()), m = static_cast<int>(c.cols());
+  if (n > m) return ::testing::AssertionFailure() << "tall matrix: transpose it first";
+  std::vector<int> col_to_row(static_cast<std::size_t>(m), -1);
+  double primal = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const int j = row_to_col[static_cast<std::size_t>(i)];
+    if (j < 0 || j >= m || col_to_row[static_cast<std::size_t>(j)] >= 0) {
+      return ::testing::AssertionFailure()
+             << "row " << i << " is not assigned to a column of its own";
+    }
+    col_to_row[static_cast<std::size_t>(j)] = i;
+    primal += c(i, j);
+  }
+  // Bellman-Ford over the m columns and the sink (index m); improvements below 1e-12 are
+  // rounding, not a negative cycle.
+  std::vector<double> d(static_cast<std::size_t>(m) + 1, 0.0);
+  bool converged = false;
+  for (int pass = 0; pass <= m + 1 && !converged; ++pass) {
+    converged = true;
+    auto relax = [&](int from, int to, double w) {
+      if (d[static_cast<std::size_t>(from)] + w < d[static_cast<std::size_t>(to)] - 1e-12) {
+        d[static_cast<std::size_t>(to)] = d[static_cast<std::size_t>(from)] + w;
+        converged = false;
+      }
+    };
+    for (int i = 0; i < n; ++i) {
+      const int ji = row_to_col[static_cast<std::size_t>(i)];
+      for (int j = 0; j < m; ++j) {
+        if (j != ji) relax(ji, j, c(i, j) - c(i, ji));
+      }
+    }
+    for (int j = 0; j < m; ++j) {
+      if (col_to_row[static_cast<std::size_t>(j)] < 0) {
+        relax(j, m, 0.0);
+      } else {
+        relax(m, j, 0.0);
+      }
+    }
+  }
+  if (!converged) {
+    return ::testing::AssertionFailure()
+           << "the residual graph has a negative cycle: a cheaper assignment exists";
+  }
+  std::vector<double> u(static_cast<std::size_t>(n)), v(static_cast<std::size_t>(m));
+  for (int j = 0; j < m; ++j)
+    v[static_cast<std::size_t>(j)] =
+        std::min(0.0, d[static_cast<std::size_t>(j)] - d[static_cast<std::size_t>(m)]);
+  for (int i = 0; i < n; ++i) {
+    const int j = row_to_col[static_cast<std::size_t>(i)];
+    u[static_cast<std::size_t>(i)] = c(i, j) - v[static_cast<std::size_t>(j)];
+  }
+  // The certificate itself, checked on the input only.
+  double dual = 0.0;
+  for (int j = 0; j < m; ++j) {
+    const double vj = v[static_cast<std::size_t>(j)];
+    if (vj > 0.0 || (col_to_row[static_cast<std::size_t>(j)] < 0 && vj != 0.0)) {
+      return ::testing::AssertionFailure() << "v_" << j << " = " << vj;
+    }
+    dual += vj;
+  }
+  for (int i = 0; i < n; ++i) {
+    dual += u[static_cast<std::size_t>(i)];
+    for (int j = 0; j < m; ++j) {
+      const double slack =
+          c(i, j) - u[static_cast<std::size_t>(i)] - v[static_cast<std::size_t>(j)];
+      if (slack < -tol)
+        return ::testing::AssertionFailure()
+               << "dual infeasible at (" << i << ", " << j << "): " << slack;
+    }
+  }
+  if (std::abs(dual - primal) > tol * (1.0 + std::abs(primal))) {
+    return ::testing::AssertionFailure() << "dual " << dual << " != primal " << primal;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(LinearAssignment, DualCertificateAgreesWithBruteForce) {
+  // The certificate is a test of its own: on small matrices it holds exactly for the
+  // assignments brute force calls optimal.
+  std::mt19937 rng(31);
+  int optimal = 0, suboptimal = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = 1 + trial % 4, m = n + (trial / 4) % 3;
+    const Eigen::MatrixXd c = random_matrix(rng, n, m, trial % 2 == 0, 0.0);
+    const double best = brute_force_full(c);
+    std::vector<int> cols(static_cast<std::size_t>(m));
+    std::iota(cols.begin(), cols.end(), 0);
+    do {  // every injective row -> column map (repeated when m > n; harmless)
+      const std::vector<int> r2c(cols.begin(), cols.begin() + n);
+      double cost = 0.0;
+      for (int i = 0; i < n; ++i) cost += c(i, r2c[static_cast<std::size_t>(i)]);
+      const bool is_optimal = cost <= best + 1e-9;
+      (is_optimal ? optimal : suboptimal) += 1;
+      EXPECT_EQ(static_cast<bool>(has_dual_certificate(c, r2c)), is_optimal)
+          << "cost " << cost << " best " << best << "\n"
+          << c;
+    } while (std::next_permutation(cols.begin(), cols.end()));
+  }
+  EXPECT_GT(optimal, 400);
+  EXPECT_GT(suboptimal, 1000);
+}
+
 TEST(LinearAssignment, LargeRandomIsOptimalByDuality) {
-  // 200 x 300: no brute force; check against the transposed problem and against a greedy
-  // lower bound on quality (the optimum is never worse than greedy).
+  // 200 x 300: no brute force. Optimal by a dual certificate (see has_dual_certificate), which
+  // fails for an assignment one exchange away; also the same cost as the transposed problem,
+  // never worse than greedy, and the same pairs as the plain Crouse transcription.
   std::mt19937 rng(77);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   Eigen::MatrixXd c(200, 300);
@@ -338,6 +458,16 @@ TEST(LinearAssignment, LargeRandomIsOptimalByDuality) {
   const auto a = moth::solve_linear_assignment(c);
   const auto b = moth::solve_linear_assignment(Eigen::MatrixXd(c.transpose()));
   ASSERT_TRUE(a.ok());
+  EXPECT_TRUE(has_dual_certificate(c, a.row_to_col));
+  // One exchange away from the optimum, the certificate fails: two rows swap their columns, or
+  // a row moves to a free column.
+  std::vector<int> swapped = a.row_to_col;
+  std::swap(swapped[0], swapped[1]);
+  EXPECT_FALSE(has_dual_certificate(c, swapped));
+  std::vector<int> moved = a.row_to_col;
+  moved[0] = static_cast<int>(std::find(a.col_to_row.begin(), a.col_to_row.end(), -1) -
+                              a.col_to_row.begin());
+  EXPECT_FALSE(has_dual_certificate(c, moved));
   EXPECT_NEAR(a.total_cost, b.total_cost, 1e-9);
   double greedy = 0.0;
   std::vector<bool> used(300, false);
