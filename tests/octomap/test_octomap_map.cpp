@@ -1,5 +1,6 @@
-// OctomapOccupancyMap: the OccupancyMap conformance suite over moth's and OctoMap's backends, the
-// key mapping, and property tests on simulated HoloLens 2 depth frames: the backends agree on the
+// OctomapOccupancyMap: the OccupancyMap conformance suite (map/occupancy_map_conformance.hpp; moth's
+// own backend runs it in tests/map) over OctoMap's two insertion modes, the key mapping, and
+// property tests on simulated HoloLens 2 depth frames: moth's and OctoMap's backends agree on the
 // map's free and occupied voxels.
 #include <gtest/gtest.h>
 
@@ -15,7 +16,7 @@
 #include "moth/octomap/octomap_occupancy_map.hpp"
 #include "moth/sim/depth_camera.hpp"
 #include "moth/sim/scenarios.hpp"
-#include "octomap/occupancy_map_conformance.hpp"
+#include "map/occupancy_map_conformance.hpp"
 
 namespace {
 
@@ -41,11 +42,6 @@ HashedOccupancyMapParams hashed_params(const OccupancyMapParams& p, BeamMode bea
   return hp;
 }
 
-/// moth's backend, one beam per point.
-struct HashedEveryPoint {
-  using Map = HashedOccupancyMap;
-  static Map make(const OccupancyMapParams& p) { return Map(hashed_params(p, BeamMode::kEveryPoint)); }
-};
 /// OctoMap's tree with OctoMap's own beams (computeUpdate).
 struct OctomapComputeUpdate {
   using Map = OctomapOccupancyMap;
@@ -61,7 +57,7 @@ struct OctomapMothBeams {
 
 // The suite's names live in moth::testing; the instantiation must see them unqualified.
 namespace moth::testing {
-using Backends = ::testing::Types<HashedEveryPoint, OctomapComputeUpdate, OctomapMothBeams>;
+using Backends = ::testing::Types<OctomapComputeUpdate, OctomapMothBeams>;
 INSTANTIATE_TYPED_TEST_SUITE_P(Backends, OccupancyMapConformance, Backends);
 }  // namespace moth::testing
 

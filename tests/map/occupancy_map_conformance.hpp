@@ -18,6 +18,9 @@
 /// beam model of the concept: each crossed voxel free, the end voxel occupied, occupied wins in a
 /// frame, OctoMap's clamped log-odds. The beams run through voxel centres, away from grid
 /// boundaries, so that every exact or DDA beam walk gives the same voxels.
+///
+/// Needs Eigen and the core only: `HashedOccupancyMap` runs it in tests/map (always built),
+/// `OctomapOccupancyMap` in tests/octomap (when OctoMap is found).
 
 #include <gtest/gtest.h>
 
