@@ -221,8 +221,12 @@ TEST(OctomapOccupancyMapProperty, MothBeamsMatchHashedMapExactly) {
   }
 }
 
-// OctoMap's own computeUpdate walks beams with its DDA, which differs from the exact walk at
+// OctoMap's own computeUpdate walks beams with its DDA, which can differ from the exact walk at
 // near-ties (float rounding at voxel boundaries): the maps agree up to a Jaccard index ≥ 0.98.
+// The bound is an allowance for such ties, not a measured value minus slack: on these five
+// frames the maps are identical (0 voxels differing, both Jaccard indices 1.0; measured with the
+// library of commit 023804f, `build/default/tests/moth_test_octomap
+// --gtest_filter='OctomapOccupancyMapProperty.*'`, default preset; see the metric lines).
 TEST(OctomapOccupancyMapProperty, ComputeUpdateNearlyMatchesHashedMap) {
   const OccupancyMapParams p;
   HashedOccupancyMap hashed(hashed_params(p, BeamMode::kEveryPoint));
@@ -254,6 +258,10 @@ TEST(OctomapOccupancyMapProperty, ComputeUpdateNearlyMatchesHashedMap) {
 // point, and its free space nearly so. Over several frames the map's occupied sets then differ
 // slightly too, and only through the free space: a voxel hit once and crossed by fewer beams of
 // later frames keeps a higher probability (a few voxels per ten thousand on these frames).
+// Measured (library of commit 023804f, `build/default/tests/moth_test_octomap
+// --gtest_filter='OctomapOccupancyMapProperty.*'`, default preset): worst frame's free Jaccard
+// 0.984, map occupied 0.9994 (6 per ten thousand), map free 0.9936; the bounds 0.95, 0.99 and
+// 0.95 (older than this note) sit below them.
 TEST(OctomapOccupancyMapProperty, OnePerEndpointVoxelMatchesEveryPoint) {
   const OccupancyMapParams p;
   HashedOccupancyMap every(hashed_params(p, BeamMode::kEveryPoint));
