@@ -161,6 +161,10 @@ TEST(UnscentedKalmanFilter, CoordinatedTurnTracksATurningTargetBetterThanConstan
       }
     }
   }
+  // Measured (library of commit 023804f, default preset, `build/default/tests/moth_test_filter
+  // --gtest_filter='UnscentedKalmanFilter.CoordinatedTurn*'` with the factor set to 0 so that the
+  // message prints): CTRV 196.9, CV 276.2 summed over the 750 late steps, a ratio of 0.71 (mean
+  // velocity errors 0.26 and 0.37 m/s). 0.8 is that ratio plus slack, not a derived bound.
   EXPECT_LT(ct_error, 0.8 * cv_error) << "CTRV " << ct_error << " CV " << cv_error;
 }
 
