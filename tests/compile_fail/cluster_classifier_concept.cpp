@@ -16,7 +16,8 @@ struct BadClassifier {
 };
 
 int main() {
-  const moth::PinholeCamera camera(moth::PinholeIntrinsics{.width = 4, .height = 4, .fx = 2, .fy = 2, .cx = 2, .cy = 2});
+  const moth::PinholeCamera camera(
+      moth::PinholeIntrinsics{.width = 4, .height = 4, .fx = 2, .fy = 2, .cx = 2, .cy = 2});
   moth::VoxelMotionPipeline<moth::PinholeCamera, moth::HashedOccupancyMap, BadClassifier> pipeline(
       camera, moth::HashedOccupancyMap{});
   (void)pipeline;
