@@ -1,5 +1,6 @@
-// OctomapOccupancyMap: the OccupancyMap conformance suite over moth's and OctoMap's backends, the
-// key mapping, and property tests on simulated HoloLens 2 depth frames: the backends agree on the
+// OctomapOccupancyMap: the OccupancyMap conformance suite (map/occupancy_map_conformance.hpp; moth's
+// own backend runs it in tests/map) over OctoMap's two insertion modes, the key mapping, and
+// property tests on simulated HoloLens 2 depth frames: moth's and OctoMap's backends agree on the
 // map's free and occupied voxels.
 #include <gtest/gtest.h>
 
@@ -15,7 +16,7 @@
 #include "moth/octomap/octomap_occupancy_map.hpp"
 #include "moth/sim/depth_camera.hpp"
 #include "moth/sim/scenarios.hpp"
-#include "octomap/occupancy_map_conformance.hpp"
+#include "map/occupancy_map_conformance.hpp"
 
 namespace {
 
@@ -41,11 +42,6 @@ HashedOccupancyMapParams hashed_params(const OccupancyMapParams& p, BeamMode bea
   return hp;
 }
 
-/// moth's backend, one beam per point.
-struct HashedEveryPoint {
-  using Map = HashedOccupancyMap;
-  static Map make(const OccupancyMapParams& p) { return Map(hashed_params(p, BeamMode::kEveryPoint)); }
-};
 /// OctoMap's tree with OctoMap's own beams (computeUpdate).
 struct OctomapComputeUpdate {
   using Map = OctomapOccupancyMap;
@@ -61,7 +57,7 @@ struct OctomapMothBeams {
 
 // The suite's names live in moth::testing; the instantiation must see them unqualified.
 namespace moth::testing {
-using Backends = ::testing::Types<HashedEveryPoint, OctomapComputeUpdate, OctomapMothBeams>;
+using Backends = ::testing::Types<OctomapComputeUpdate, OctomapMothBeams>;
 INSTANTIATE_TYPED_TEST_SUITE_P(Backends, OccupancyMapConformance, Backends);
 }  // namespace moth::testing
 
@@ -225,8 +221,12 @@ TEST(OctomapOccupancyMapProperty, MothBeamsMatchHashedMapExactly) {
   }
 }
 
-// OctoMap's own computeUpdate walks beams with its DDA, which differs from the exact walk at
+// OctoMap's own computeUpdate walks beams with its DDA, which can differ from the exact walk at
 // near-ties (float rounding at voxel boundaries): the maps agree up to a Jaccard index ≥ 0.98.
+// The bound is an allowance for such ties, not a measured value minus slack: on these five
+// frames the maps are identical (0 voxels differing, both Jaccard indices 1.0; measured with the
+// library of commit 023804f, `build/default/tests/moth_test_octomap
+// --gtest_filter='OctomapOccupancyMapProperty.*'`, default preset; see the metric lines).
 TEST(OctomapOccupancyMapProperty, ComputeUpdateNearlyMatchesHashedMap) {
   const OccupancyMapParams p;
   HashedOccupancyMap hashed(hashed_params(p, BeamMode::kEveryPoint));
@@ -258,6 +258,10 @@ TEST(OctomapOccupancyMapProperty, ComputeUpdateNearlyMatchesHashedMap) {
 // point, and its free space nearly so. Over several frames the map's occupied sets then differ
 // slightly too, and only through the free space: a voxel hit once and crossed by fewer beams of
 // later frames keeps a higher probability (a few voxels per ten thousand on these frames).
+// Measured (library of commit 023804f, `build/default/tests/moth_test_octomap
+// --gtest_filter='OctomapOccupancyMapProperty.*'`, default preset): worst frame's free Jaccard
+// 0.984, map occupied 0.9994 (6 per ten thousand), map free 0.9936; the bounds 0.95, 0.99 and
+// 0.95 (older than this note) sit below them.
 TEST(OctomapOccupancyMapProperty, OnePerEndpointVoxelMatchesEveryPoint) {
   const OccupancyMapParams p;
   HashedOccupancyMap every(hashed_params(p, BeamMode::kEveryPoint));
