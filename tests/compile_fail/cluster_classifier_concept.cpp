@@ -1,24 +1,25 @@
-// A cluster classifier whose member is not called classify() given to the voxel motion
-// pipeline: the error names the ClusterClassifier concept, for this type, and the expression it
-// lacks. Compiled with -DMOTH_GOOD_TWIN the type has classify() and the same file compiles.
-// expect: satisfaction of [^ ]*ClusterClassifier<Classifier>[^ ]* \[with Classifier = BadClassifier\].*required expression [^ ]*c\.classify\(cluster, floor_z\)[^ ]* is invalid
-#include <moth/map/hashed_occupancy_map.hpp>
-#include <moth/pipeline/voxel_motion_pipeline.hpp>
-#include <moth/segment/voxel_regions.hpp>
-#include <moth/sensor/pinhole_camera.hpp>
+// A cluster classifier whose member is not called classify() used where a ClusterClassifier is
+// required: the error names the concept, for this type, and the expression it lacks. Compiled
+// with -DMOTH_GOOD_TWIN the type has classify() and the same file compiles. (The pipeline's own
+// message for this stage: pipeline_classifier_policy.cpp.)
+// expect: satisfaction of [^ ]*ClusterClassifier<C>[^ ]* \[with C = BadClassifier\].*required expression [^ ]*c\.classify\(observation\)[^ ]* is invalid
+#include <moth/classify/cluster_classifier.hpp>
 
 struct BadClassifier {
   // Everything is a person.
-  moth::ClassId label(const moth::VoxelCluster&, float) const { return moth::classes::kPerson; }
+  moth::ClassId label(const moth::ClusterObservation&) const { return moth::classes::kPerson; }
 #ifdef MOTH_GOOD_TWIN
-  moth::ClassId classify(const moth::VoxelCluster& c, float floor_z) const { return label(c, floor_z); }
+  moth::ClassId classify(const moth::ClusterObservation& o) const { return label(o); }
 #endif
 };
 
+template <moth::ClusterClassifier C>
+moth::ClassId name_cluster(C& classifier, const moth::ClusterObservation& observation) {
+  return classifier.classify(observation);
+}
+
 int main() {
-  const moth::PinholeCamera camera(
-      moth::PinholeIntrinsics{.width = 4, .height = 4, .fx = 2, .fy = 2, .cx = 2, .cy = 2});
-  moth::VoxelMotionPipeline<moth::PinholeCamera, moth::HashedOccupancyMap, BadClassifier> pipeline(
-      camera, moth::HashedOccupancyMap{});
-  (void)pipeline;
+  const moth::VoxelCluster cluster;
+  BadClassifier classifier;
+  return static_cast<int>(name_cluster(classifier, moth::ClusterObservation{cluster, {}, 0.0f, 0.1f}));
 }

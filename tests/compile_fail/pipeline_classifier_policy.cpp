@@ -5,6 +5,9 @@
 
 struct OldForm {
   moth::ClassId classify(const moth::VoxelCluster&, float) const { return moth::kUnknownClass; }
+#ifdef MOTH_GOOD_TWIN
+  moth::ClassId classify(const moth::ClusterObservation&) const { return moth::kUnknownClass; }
+#endif
 };
 
 int main() {

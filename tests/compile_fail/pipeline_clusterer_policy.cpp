@@ -5,6 +5,9 @@
 
 struct NotAClusterer {
   int cluster(int voxels) const { return voxels; }  // wrong signature
+#ifdef MOTH_GOOD_TWIN
+  std::vector<moth::VoxelCluster> cluster(std::span<const moth::VoxelKey>, float) const { return {}; }
+#endif
 };
 
 int main() {

@@ -5,6 +5,9 @@
 
 struct FloatOnly {
   void convert(moth::ImageView<const float>, const moth::Rigid3d&, moth::DepthCloud&) {}
+#ifdef MOTH_GOOD_TWIN
+  void convert(moth::ImageView<const std::uint16_t>, const moth::Rigid3d&, moth::DepthCloud&) {}
+#endif
 };
 
 int main() {

@@ -12,6 +12,9 @@ struct NoHolds {
   const std::vector<moth::VoxelKey>& dynamic_voxels() const { return keys; }
   std::optional<std::int32_t> floor_level() const { return std::nullopt; }
   std::vector<moth::VoxelKey> keys;
+#ifdef MOTH_GOOD_TWIN
+  bool holds(const moth::VoxelKey&) const { return false; }
+#endif
 };
 
 int main() {

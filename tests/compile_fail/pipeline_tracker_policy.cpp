@@ -5,6 +5,12 @@
 
 struct NoTypes {
   int step(int, double) { return 0; }
+#ifdef MOTH_GOOD_TWIN
+  using DetectionType = moth::Detection2;
+  using TrackType = moth::Track<4>;
+  const std::vector<TrackType>& step(std::span<const DetectionType>, moth::Timestamp) { return out; }
+  std::vector<TrackType> out;
+#endif
 };
 
 int main() {
