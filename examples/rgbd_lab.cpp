@@ -382,7 +382,11 @@ void draw_frame(cv::Mat& img, const moth::VoxelMotionFrame& out, const ColorProj
     const Eigen::Vector3d top_centre = box.centre + Eigen::Vector3d(0, 0, 0.5 * box.size.z());
     const auto tag = cam.project(top_centre);
     if (!tag) continue;
-    const std::string id = "#" + std::to_string(trk.id);
+    // Appended rather than `"#" + std::to_string(id)`: GCC 12 at -O3 inlines that prepend
+    // (operator+(const char*, string&&) -> insert(0, ...)) into a memcpy it cannot bound and
+    // fails the build with -Werror=restrict, a known false positive (GCC bug 105329).
+    std::string id = "#";
+    id += std::to_string(trk.id);
     int baseline = 0;
     const cv::Size ts = cv::getTextSize(id, cv::FONT_HERSHEY_SIMPLEX, 0.6, 2, &baseline);
     const cv::Point at(std::clamp(cvRound(tag->first.x) - ts.width / 2, 0, img.cols - ts.width),
