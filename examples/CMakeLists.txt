@@ -12,6 +12,14 @@ foreach(source IN LISTS MOTH_EXAMPLES)
   moth_set_warnings(example_${name})
 endforeach()
 
+# rgbd_lab reads calibration.json with nlohmann-json (Debian nlohmann-json3-dev, header-only);
+# only this example needs it (and only its OpenCV build), so the library and its package config
+# do not.
+if(TARGET example_rgbd_lab AND TARGET moth_opencv)
+  find_package(nlohmann_json 3 REQUIRED)
+  target_link_libraries(example_rgbd_lab PRIVATE nlohmann_json::nlohmann_json)
+endif()
+
 # The real-data example doubles as a regression test: on ../shared/data/rgbd-lab (or
 # $MOTH_DATA_DIR/rgbd-lab at configure time) it must confirm 6–9 tracks (six people walk
 # through; two are lost behind others and re-found) and no track that never moved (furniture,

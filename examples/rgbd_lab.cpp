@@ -53,7 +53,6 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -65,12 +64,12 @@
 #include <moth/pipeline/voxel_motion_pipeline.hpp>
 #include <moth/sensor/depth_to_cloud.hpp>
 #include <moth/sensor/pinhole_camera.hpp>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <random>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -101,113 +100,98 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The numbers of the JSON value stored under "key": a number, or (nested) arrays of numbers.
-// A deliberately small parser: enough for calibration.json, strict about what it accepts.
-std::vector<double> numbers_of(const std::string& json, const std::string& key) {
-  const std::string quoted = "\"" + key + "\"";
-  const std::size_t at = json.find(quoted);
-  if (at == std::string::npos) throw InputError("calibration.json: key \"" + key + "\" is missing");
-  std::size_t i = at + quoted.size();
-  auto skip_ws = [&] {
-    while (i < json.size() && std::isspace(static_cast<unsigned char>(json[i]))) ++i;
-  };
-  skip_ws();
-  if (i >= json.size() || json[i] != ':') throw InputError("calibration.json: no ':' after \"" + key + "\"");
-  ++i;
-  skip_ws();
-  std::vector<double> out;
-  auto read_number = [&] {
-    const char* begin = json.c_str() + i;
-    char* end = nullptr;
-    const double v = std::strtod(begin, &end);
-    if (end == begin || !std::isfinite(v)) {
-      std::string near = json.substr(i, 12);
-      std::replace_if(near.begin(), near.end(), [](char ch) { return std::isspace(static_cast<unsigned char>(ch)) != 0; }, ' ');
-      throw InputError("calibration.json: \"" + key + "\" holds a non-number near '" + near + "'");
-    }
-    out.push_back(v);
-    i += static_cast<std::size_t>(end - begin);
-  };
-  if (i < json.size() && json[i] == '[') {
-    int depth = 0;
-    bool expect_value = true;  // after '[' or ','
-    for (; i < json.size();) {
-      const char c = json[i];
-      if (std::isspace(static_cast<unsigned char>(c))) {
-        ++i;
-      } else if (c == '[') {
-        if (!expect_value) break;
-        ++depth, ++i;
-      } else if (c == ']') {
-        --depth, ++i;
-        expect_value = false;
-        if (depth == 0) return out;
-      } else if (c == ',') {
-        if (expect_value) break;
-        expect_value = true;
-        ++i;
-      } else {
-        if (!expect_value) break;
-        read_number();
-        expect_value = false;
-      }
-    }
-    throw InputError("calibration.json: malformed array under \"" + key + "\"");
-  }
-  read_number();
-  return out;
+using Json = nlohmann::json;
+
+[[noreturn]] void bad_field(const std::string& field, const std::string& problem) {
+  throw InputError("calibration.json: \"" + field + "\" " + problem);
 }
 
-Eigen::Matrix3d matrix3_of(const std::string& json, const std::string& key) {
-  const std::vector<double> v = numbers_of(json, key);
-  if (v.size() != 9) {
-    throw InputError("calibration.json: \"" + key + "\" has " + std::to_string(v.size()) +
-                           " numbers; expected a 3x3 matrix (9)");
+// The value stored under `key` in the top-level object.
+const Json& field_of(const Json& root, const std::string& key) {
+  const auto it = root.find(key);
+  if (it == root.end()) bad_field(key, "is missing");
+  return *it;
+}
+
+// A finite number; `field` names it in errors (e.g. depth_K[1][2]).
+double number_of(const Json& value, const std::string& field) {
+  if (!value.is_number()) bad_field(field, std::string("is a JSON ") + value.type_name() + "; expected a number");
+  const double v = value.get<double>();
+  if (!std::isfinite(v)) bad_field(field, "is not finite");
+  return v;
+}
+
+// An integer-valued number that fits an int (a pixel count).
+int int_of(const Json& value, const std::string& field) {
+  const double v = number_of(value, field);
+  if (v != std::floor(v) || std::abs(v) > 1e9) bad_field(field, "= " + value.dump() + " is not an integer");
+  return static_cast<int>(v);
+}
+
+// An array of `n` elements; `field` names it in errors, `expected` says what it should hold.
+const Json& array_of(const Json& value, const std::string& field, std::size_t n, const std::string& expected) {
+  if (!value.is_array() || value.size() != n) {
+    const std::string found =
+        value.is_array() ? "an array of " + std::to_string(value.size()) : std::string("a JSON ") + value.type_name();
+    bad_field(field, "is " + found + "; expected " + expected);
   }
+  return value;
+}
+
+// A 3x3 matrix written as an array of 3 rows of 3 numbers.
+Eigen::Matrix3d matrix3_of(const Json& root, const std::string& key) {
+  const Json& rows = array_of(field_of(root, key), key, 3, "a 3x3 matrix as 3 rows of 3 numbers");
   Eigen::Matrix3d m;
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) m(r, c) = v[static_cast<std::size_t>(3 * r + c)];
+    const std::string row_name = key + "[" + std::to_string(r) + "]";
+    const Json& row = array_of(rows[static_cast<std::size_t>(r)], row_name, 3, "a row of 3 numbers");
+    for (int c = 0; c < 3; ++c) {
+      m(r, c) = number_of(row[static_cast<std::size_t>(c)], row_name + "[" + std::to_string(c) + "]");
+    }
   }
   return m;
 }
 
-double scalar_of(const std::string& json, const std::string& key) {
-  const std::vector<double> v = numbers_of(json, key);
-  if (v.size() != 1) throw InputError("calibration.json: \"" + key + "\" must be one number");
-  return v[0];
-}
-
 Calibration read_calibration(const fs::path& file) {
+  // A directory opens as a stream too, and reading it throws std::ios_failure inside the parser.
+  if (!fs::is_regular_file(file)) throw InputError(file.string() + " is not a regular file");
   std::ifstream in(file);
   if (!in) throw InputError("cannot read " + file.string());
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string json = buffer.str();
+  Json json;
+  try {
+    json = Json::parse(in);
+  } catch (const Json::exception& e) {  // syntax errors, and numbers out of double's range
+    throw InputError(file.string() + " is not valid JSON: " + e.what());
+  }
+  if (!json.is_object()) throw InputError(file.string() + ": expected a JSON object at the top level");
   Calibration c;
   c.depth_K = matrix3_of(json, "depth_K");
   c.color_K = matrix3_of(json, "color_K");
   c.R_color_depth = matrix3_of(json, "R_depth_to_color");
-  const std::vector<double> t = numbers_of(json, "t_depth_to_color_m");
-  if (t.size() != 3) throw InputError("calibration.json: \"t_depth_to_color_m\" must have 3 numbers");
+  const Json& t = array_of(field_of(json, "t_depth_to_color_m"), "t_depth_to_color_m", 3, "3 numbers (m)");
+  Eigen::Vector3d t_m;
+  for (int i = 0; i < 3; ++i) {
+    t_m(i) = number_of(t[static_cast<std::size_t>(i)], "t_depth_to_color_m[" + std::to_string(i) + "]");
+  }
   // The published t_x sign is wrong (data README): +0.026 m lines the colour silhouettes up.
-  c.t_color_depth = Eigen::Vector3d(std::abs(t[0]), t[1], t[2]);
-  c.depth_unit_m = scalar_of(json, "depth_unit_m");
-  c.width = static_cast<int>(scalar_of(json, "width"));
-  c.height = static_cast<int>(scalar_of(json, "height"));
+  c.t_color_depth = Eigen::Vector3d(std::abs(t_m.x()), t_m.y(), t_m.z());
+  c.depth_unit_m = number_of(field_of(json, "depth_unit_m"), "depth_unit_m");
+  c.width = int_of(field_of(json, "width"), "width");
+  c.height = int_of(field_of(json, "height"), "height");
   if (!(c.depth_unit_m > 0.0 && c.depth_unit_m < 1.0)) {
-    throw InputError("calibration.json: depth_unit_m = " + std::to_string(c.depth_unit_m) + " must be in (0, 1)");
+    bad_field("depth_unit_m", "= " + std::to_string(c.depth_unit_m) + " must be in (0, 1)");
   }
   if (c.width != 640 || c.height != 480) {
     throw InputError("calibration.json: image size " + std::to_string(c.width) + "x" + std::to_string(c.height) +
                            " is not the expected 640x480");
   }
-  for (const Eigen::Matrix3d* K : {&c.depth_K, &c.color_K}) {
+  for (const auto& [name, K] : {std::pair{"depth_K", &c.depth_K}, std::pair{"color_K", &c.color_K}}) {
     if (!((*K)(0, 0) > 0.0 && (*K)(1, 1) > 0.0 && (*K)(2, 2) == 1.0)) {
-      throw InputError("calibration.json: an intrinsic matrix has fx, fy <= 0 or K(2,2) != 1");
+      bad_field(name, "is not an intrinsic matrix (fx, fy must be > 0 and K(2,2) = 1)");
     }
   }
   if (!(c.R_color_depth.transpose() * c.R_color_depth).isIdentity(1e-4) || c.R_color_depth.determinant() < 0.0) {
-    throw InputError("calibration.json: R_depth_to_color is not a rotation");
+    bad_field("R_depth_to_color", "is not a rotation");
   }
   return c;
 }
@@ -647,6 +631,9 @@ int main(int argc, char** argv) {
     return 1;
   } catch (const cv::Exception& e) {
     std::fprintf(stderr, "rgbd_lab: OpenCV error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {  // anything else (I/O, allocation): a message, not an abort
+    std::fprintf(stderr, "rgbd_lab: %s\n", e.what());
     return 1;
   }
 }
