@@ -6,10 +6,9 @@
 #include <Eigen/Core>
 #include <optional>
 
+#include "moth/core/box.hpp"
 #include "moth/core/timestamp.hpp"
 #include "moth/core/types.hpp"
-#include "moth/geometry/box2.hpp"
-#include "moth/geometry/box3.hpp"
 
 namespace moth {
 

@@ -1,7 +1,9 @@
 #pragma once
 /// \file
-/// Oriented 3D boxes that rotate about the world z axis only (yawed boxes), with exact
-/// intersection volume, IoU and generalised IoU.
+/// Oriented 3D boxes that rotate about the world z axis only (yawed boxes): exact intersection
+/// volume, IoU, bird's-eye-view IoU and generalised IoU. The `Box3` value type itself is in
+/// `moth/core/box.hpp` (included here), so detections and tracks carry it without depending on
+/// this layer.
 ///
 /// Exactness: a yawed box is a prism, so the intersection of two of them is the intersection of
 /// their ground-plane footprints (two convex quadrilaterals, clipped exactly with
@@ -12,52 +14,9 @@
 #include <array>
 #include <cmath>
 
+#include "moth/core/box.hpp"
+
 namespace moth {
-
-/// A box with centre `centre` (metres, the geometric centre, not the bottom), extents
-/// `size = (length, width, height)` along its own x (heading), y and z axes, and heading `yaw`
-/// (radians, about +z, counter-clockwise seen from above). `yaw = 0` gives an axis-aligned box.
-struct Box3 {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();
-  double yaw = 0.0;
-
-  [[nodiscard]] double volume() const {
-    return std::max(0.0, size.x()) * std::max(0.0, size.y()) * std::max(0.0, size.z());
-  }
-  [[nodiscard]] double bottom() const { return centre.z() - 0.5 * size.z(); }
-  [[nodiscard]] double top() const { return centre.z() + 0.5 * size.z(); }
-  [[nodiscard]] bool all_finite() const {
-    return centre.allFinite() && size.allFinite() && std::isfinite(yaw);
-  }
-  /// The four footprint corners in the xy plane, counter-clockwise.
-  [[nodiscard]] std::array<Eigen::Vector2d, 4> footprint() const {
-    const double c = std::cos(yaw), s = std::sin(yaw);
-    const Eigen::Vector2d ax(c * 0.5 * size.x(), s * 0.5 * size.x());
-    const Eigen::Vector2d ay(-s * 0.5 * size.y(), c * 0.5 * size.y());
-    const Eigen::Vector2d o = centre.head<2>();
-    return {o + ax + ay, o - ax + ay, o - ax - ay, o + ax - ay};
-  }
-  /// True when `p` lies inside or on the boundary of the box.
-  [[nodiscard]] bool contains(const Eigen::Vector3d& p, double eps = 1e-9) const {
-    const double c = std::cos(yaw), s = std::sin(yaw);
-    const Eigen::Vector3d d = p - centre;
-    const double lx = c * d.x() + s * d.y();
-    const double ly = -s * d.x() + c * d.y();
-    return std::abs(lx) <= 0.5 * size.x() + eps && std::abs(ly) <= 0.5 * size.y() + eps &&
-           std::abs(d.z()) <= 0.5 * size.z() + eps;
-  }
-  /// The eight corners: footprint at the bottom, then at the top.
-  [[nodiscard]] std::array<Eigen::Vector3d, 8> corners() const {
-    const auto f = footprint();
-    std::array<Eigen::Vector3d, 8> out;
-    for (int i = 0; i < 4; ++i) {
-      out[i] = Eigen::Vector3d(f[i].x(), f[i].y(), bottom());
-      out[i + 4] = Eigen::Vector3d(f[i].x(), f[i].y(), top());
-    }
-    return out;
-  }
-};
 
 namespace detail {
 
