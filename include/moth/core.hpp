@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// Facade for moth's core vocabulary: errors, time, labels, detections, tracks, clouds, images.
+/// Facade for moth's core vocabulary: errors, time, labels, boxes, detections, tracks, clouds, images.
 #include "moth/core/assert.hpp"
+#include "moth/core/box.hpp"
 #include "moth/core/detection.hpp"
 #include "moth/core/error.hpp"
 #include "moth/core/image_view.hpp"
