@@ -22,10 +22,13 @@ int main() {
   moth::ConstantVelocity<2>::Params motion;
   motion.acceleration_psd.setConstant(1.0);  // m^2/s^3
   moth::TrackerParams params;
-  params.max_cost = moth::chi_square_quantile(2, 0.999);
-  const Cost cost({1.0, 0.0}, moth::MahalanobisCost({0.999, false}), moth::EuclideanCost(0.8));
+  const Cost cost({1.0, 0.0}, moth::MahalanobisCost({.gate_probability = 0.999, .add_log_det = false}), moth::EuclideanCost(0.8));
   Tracker tracker(moth::ConstantVelocity<2>(motion), cost, params, moth::GnnAssociator{},
-                  moth::HitWindowLifecycle({3, 5, 15, 1, false}));
+                  moth::HitWindowLifecycle({.confirm_hits = 3,
+                                            .confirm_window = 5,
+                                            .max_misses = 15,
+                                            .max_tentative_misses = 1,
+                                            .report_coasting = false}));
 
   for (int frame = 0; frame < 50; ++frame) {
     const double t = frame * 0.2;  // 5 Hz

@@ -1,4 +1,5 @@
-// Depth image → world-frame point cloud (paper 000, Algorithm 1) on simulated HoloLens 2 frames:
+// Depth image → world-frame point cloud (Bösing, Puljiz & Hein, "MOTH: Moving Object Tracking
+// via Head-Mounted Displays", VAM-HRI 2023, Algorithm 1) on simulated HoloLens 2 frames:
 // moth::DepthToCloud (image-space clustering, voxel-centroid downsampling) against the PCL
 // pipeline practitioners write for the same job — a pcl::PointCloud<PointXYZ> filled from the
 // depth image, VoxelGrid, RadiusOutlierRemoval (radius 2·leaf, ≥ 3 neighbours),

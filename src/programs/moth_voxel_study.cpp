@@ -1,5 +1,5 @@
 // moth-voxel-study: the HMD study's protocols on simulated data, Table 1 for moth's
-// VoxelMotionPipeline next to the study's numbers (paper 000, Table 1, voxel grid columns,
+// VoxelMotionPipeline next to the study's numbers (Bösing, Puljiz & Hein, VAM-HRI 2023, Table 1, voxel grid columns,
 // from Experiment 3: 97 s of a person walking inside a tracking area).
 //
 //   moth-voxel-study [--protocol tracking|entries] [--seed N] [--mapping S] [--tracking S]

@@ -28,7 +28,9 @@ class KittiCost {
       case KittiMetric::kIou3d: overlap_ = BoxOverlapCost(BoxOverlap::kIou3d, c.threshold); break;
       case KittiMetric::kIouBev: overlap_ = BoxOverlapCost(BoxOverlap::kIouBev, c.threshold); break;
       case KittiMetric::kDistance3d: distance_ = EuclideanCost(c.threshold); break;
-      case KittiMetric::kMahalanobis: mahalanobis_ = MahalanobisCost({c.threshold, false}); break;
+      case KittiMetric::kMahalanobis:
+        mahalanobis_ = MahalanobisCost({.gate_probability = c.threshold, .add_log_det = false});
+        break;
     }
   }
   template <class View, class Det>
@@ -245,17 +247,29 @@ KittiTrackingConfig KittiTrackingConfig::ab3dmot() {
   car.threshold = -0.2;
   car.associator = KittiAssociator::kHungarian;
   // AB3DMOT deletes at time_since_update >= max_age, i.e. after max_age - 1 misses are allowed.
-  car.lifecycle = {3, 64, 1, 1, false};
+  car.lifecycle = {.confirm_hits = 3,
+                   .confirm_window = 64,
+                   .max_misses = 1,
+                   .max_tentative_misses = 1,
+                   .report_coasting = false};
   KittiClassConfig ped = car;
   ped.class_id = classes::kPerson;
   ped.threshold = -0.4;
   ped.associator = KittiAssociator::kGreedy;
-  ped.lifecycle = {1, 64, 3, 3, false};
+  ped.lifecycle = {.confirm_hits = 1,
+                   .confirm_window = 64,
+                   .max_misses = 3,
+                   .max_tentative_misses = 3,
+                   .report_coasting = false};
   KittiClassConfig cyc = car;
   cyc.class_id = classes::kCyclist;
   cyc.metric = KittiMetric::kDistance3d;
   cyc.threshold = 2.0;
-  cyc.lifecycle = {3, 64, 3, 3, false};
+  cyc.lifecycle = {.confirm_hits = 3,
+                   .confirm_window = 64,
+                   .max_misses = 3,
+                   .max_tentative_misses = 3,
+                   .report_coasting = false};
   cfg.classes = {car, ped, cyc};
   return cfg;
 }

@@ -13,6 +13,7 @@
 #include "moth/sim/ground_truth.hpp"
 #include "moth/sim/scenarios.hpp"
 #include "moth/sim/sensor.hpp"
+#include "moth/track/constant_velocity_tracker.hpp"
 #include "moth/track/tracker.hpp"
 
 namespace moth {
@@ -27,18 +28,23 @@ void SimTrackingOptions::validate() const {
   if (!(gate_probability > 0.0 && gate_probability < 1.0)) {
     raise_invalid("SimTrackingOptions.gate_probability = ", gate_probability, " must be in (0, 1)");
   }
-  HitWindowLifecycle::Params{confirm_hits, confirm_window, max_misses, 1, false}.validate();
+  tracker_params().validate();
 }
 
-namespace {
-
-using GroundFilter = KalmanFilter<ConstantVelocity<2>>;
-// Mahalanobis cost, also gated by distance: a coasting track's covariance grows, and with it its
-// χ² gate, until it would grab anybody who walks into view nearby.
-using GroundCost = SumCost<MahalanobisCost, EuclideanCost>;
-using GroundTracker = Tracker<GroundFilter, GroundCost, GnnAssociator>;
-
-}  // namespace
+// The tracker: Mahalanobis cost, also gated by distance (a coasting track's covariance grows,
+// and with it its χ² gate, until it would grab anybody who walks into view nearby).
+GroundPlaneTrackerParams SimTrackingOptions::tracker_params() const {
+  GroundPlaneTrackerParams p;
+  p.acceleration_psd = acceleration_psd;
+  p.gate_probability = gate_probability;
+  p.max_distance = max_distance;
+  p.lifecycle = {.confirm_hits = confirm_hits,
+                 .confirm_window = confirm_window,
+                 .max_misses = max_misses,
+                 .max_tentative_misses = 1,
+                 .report_coasting = false};
+  return p;
+}
 
 SimTrackingReport run_sim_tracking(const SimTrackingOptions& o) {
   o.validate();
@@ -66,14 +72,7 @@ SimTrackingReport run_sim_tracking(const SimTrackingOptions& o) {
     rep.frames = frames;
     sim::Rng rng = sim::Rng(o.seed).fork(1000 + r);
 
-    ConstantVelocity<2>::Params cv;
-    cv.acceleration_psd.setConstant(o.acceleration_psd);
-    TrackerParams tp;
-    tp.max_cost = chi_square_quantile(2, o.gate_probability);
-    const GroundCost cost({1.0, 0.0}, MahalanobisCost({o.gate_probability, false}), EuclideanCost(o.max_distance));
-    GroundTracker tracker(ConstantVelocity<2>(cv), cost, tp,
-                          GnnAssociator{},
-                          HitWindowLifecycle({o.confirm_hits, o.confirm_window, o.max_misses, 1, false}));
+    GroundPlaneTracker tracker = make_ground_plane_tracker(o.tracker_params());
 
     EvalSequence eval;
     std::vector<PositionFrame> positions;

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
 /// `MOTH_ALWAYS_INLINE`: forces inlining of a few hot per-voxel and per-pixel helpers whose
-/// callers are too large for the compiler's own inlining budget (measured: the occupancy map's
-/// key computations were emitted out of line, about a fifth of a frame). Use sparingly, only
+/// callers are too large for the compiler's own inlining budget (the occupancy map's key
+/// computations were emitted out of line, a visible share of `bm_occupancy_map`'s frame time). Use sparingly, only
 /// where a benchmark shows the call.
 
 #if defined(__GNUC__) || defined(__clang__)

@@ -25,8 +25,8 @@ namespace moth {
 ///   (a person who stops stays dynamic); `false` for every key is valid;
 /// - `d.floor_level()`: the estimated floor voxel level (z index), or `std::nullopt`.
 template <class D, class Map>
-concept MotionDetector = OccupancyMap<Map> && requires(D& d, const D& cd, const Map& map,
-                                                       const VoxelKey& key) {
+concept MotionDetector = OccupancyMap<Map> &&
+    requires(D& d, const D& cd, const Map& map, const VoxelKey& key) {
   d.update(map);
   { cd.dynamic_voxels() } -> std::convertible_to<std::span<const VoxelKey>>;
   { cd.holds(key) } -> std::convertible_to<bool>;

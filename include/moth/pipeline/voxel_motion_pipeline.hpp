@@ -92,12 +92,12 @@ struct VoxelMotionParams {
 /// Everything the default stages of a `VoxelMotionPipeline` are built from. The depth encoding
 /// (`cloud.encoding`) has no default: a preset or the user must choose range or z-depth.
 struct VoxelMotionConfig {
-  DepthToCloudParams cloud;  ///< Converter; downsample_voxel ≈ half the map's voxel.
-  HashedOccupancyMapParams map;          ///< Map (resolution: the study's 0.1 m).
-  MotionDifferencerParams differencer;   ///< Detector.
+  DepthToCloudParams cloud;             ///< Converter; downsample_voxel ≈ half the map's voxel.
+  HashedOccupancyMapParams map;         ///< Map (resolution: the study's 0.1 m).
+  MotionDifferencerParams differencer;  ///< Detector.
   RegionGrowingParams regions{.connectivity = 26, .min_voxels = 4};  ///< Clusterer.
-  GroundPlaneTrackerParams tracker;      ///< Tracker.
-  VoxelMotionParams pipeline;            ///< The pipeline's own.
+  GroundPlaneTrackerParams tracker;                                  ///< Tracker.
+  VoxelMotionParams pipeline;                                        ///< The pipeline's own.
 
   /// Throws `InvalidArgument` naming the first bad field.
   void validate() const {
@@ -122,13 +122,13 @@ struct VoxelMotionPreset {
 template <class TrackT, class Det>
 struct BasicVoxelMotionFrame {
   Timestamp stamp{};
-  std::vector<TrackT> tracks;           ///< Tracks the tracker reported (world frame).
-  std::vector<Det> detections;          ///< This frame's detections.
-  std::vector<VoxelCluster> clusters;   ///< Every dynamic-voxel cluster ...
-  std::vector<ClassId> cluster_labels;  ///< ... and its class.
-  std::vector<int> cluster_detection;   ///< Detection index of each cluster, or -1.
-  std::vector<VoxelKey> dynamic_voxels;  ///< Reported dynamic voxels, sorted.
-  std::size_t cloud_points = 0;          ///< Points integrated into the map.
+  std::vector<TrackT> tracks;               ///< Tracks the tracker reported (world frame).
+  std::vector<Det> detections;              ///< This frame's detections.
+  std::vector<VoxelCluster> clusters;       ///< Every dynamic-voxel cluster ...
+  std::vector<ClassId> cluster_labels;      ///< ... and its class.
+  std::vector<int> cluster_detection;       ///< Detection index of each cluster, or -1.
+  std::vector<VoxelKey> dynamic_voxels;     ///< Reported dynamic voxels, sorted.
+  std::size_t cloud_points = 0;             ///< Points integrated into the map.
   std::optional<std::int32_t> floor_level;  ///< Estimated floor voxel level.
 };
 
@@ -180,8 +180,8 @@ class VoxelMotionPipeline {
   /// The default stages built from `preset` (validated; throws `InvalidArgument`): the
   /// converter from the preset's camera and `config.cloud`, a `HashedOccupancyMap` from
   /// `config.map`, and so on. Stages of other types: build this pipeline, then `with_...`.
-  explicit VoxelMotionPipeline(VoxelMotionPreset<Camera> preset)
-    requires std::constructible_from<Map, const HashedOccupancyMapParams&>
+  explicit VoxelMotionPipeline(VoxelMotionPreset<Camera> preset) requires
+      std::constructible_from<Map, const HashedOccupancyMapParams&>
       : VoxelMotionPipeline(std::move(preset.camera),
                             Map((preset.config.validate(), preset.config.map)), preset.config) {}
 
@@ -218,43 +218,44 @@ class VoxelMotionPipeline {
   template <class T>
   [[nodiscard]] auto with_tracker(T tracker) && {
     using Next = VoxelMotionPipeline<Camera, Map, Detector, Clusterer, Classifier, T, Converter>;
-    return Next(std::move(to_cloud_), std::move(map_), std::move(detector_),
-                std::move(clusterer_), std::move(classifier_), std::move(tracker), std::move(p_))
+    return Next(std::move(to_cloud_), std::move(map_), std::move(detector_), std::move(clusterer_),
+                std::move(classifier_), std::move(tracker), std::move(p_))
         .resume_from(*this);
   }
   template <class C>
   [[nodiscard]] auto with_classifier(C classifier) && {
     using Next = VoxelMotionPipeline<Camera, Map, Detector, Clusterer, C, TrackerT, Converter>;
-    return Next(std::move(to_cloud_), std::move(map_), std::move(detector_),
-                std::move(clusterer_), std::move(classifier), std::move(tracker_), std::move(p_))
+    return Next(std::move(to_cloud_), std::move(map_), std::move(detector_), std::move(clusterer_),
+                std::move(classifier), std::move(tracker_), std::move(p_))
         .resume_from(*this);
   }
   template <class C>
   [[nodiscard]] auto with_clusterer(C clusterer) && {
     using Next = VoxelMotionPipeline<Camera, Map, Detector, C, Classifier, TrackerT, Converter>;
-    return Next(std::move(to_cloud_), std::move(map_), std::move(detector_),
-                std::move(clusterer), std::move(classifier_), std::move(tracker_), std::move(p_))
+    return Next(std::move(to_cloud_), std::move(map_), std::move(detector_), std::move(clusterer),
+                std::move(classifier_), std::move(tracker_), std::move(p_))
         .resume_from(*this);
   }
   template <class D>
   [[nodiscard]] auto with_detector(D detector) && {
     using Next = VoxelMotionPipeline<Camera, Map, D, Clusterer, Classifier, TrackerT, Converter>;
-    return Next(std::move(to_cloud_), std::move(map_), std::move(detector),
-                std::move(clusterer_), std::move(classifier_), std::move(tracker_), std::move(p_))
+    return Next(std::move(to_cloud_), std::move(map_), std::move(detector), std::move(clusterer_),
+                std::move(classifier_), std::move(tracker_), std::move(p_))
         .resume_from(*this);
   }
   template <class C>
   [[nodiscard]] auto with_converter(C converter) && {
     using Next = VoxelMotionPipeline<Camera, Map, Detector, Clusterer, Classifier, TrackerT, C>;
-    return Next(std::move(converter), std::move(map_), std::move(detector_),
-                std::move(clusterer_), std::move(classifier_), std::move(tracker_), std::move(p_))
+    return Next(std::move(converter), std::move(map_), std::move(detector_), std::move(clusterer_),
+                std::move(classifier_), std::move(tracker_), std::move(p_))
         .resume_from(*this);
   }
   template <class M>
   [[nodiscard]] auto with_map(M map) && {
-    using Next = VoxelMotionPipeline<Camera, M, Detector, Clusterer, Classifier, TrackerT, Converter>;
-    return Next(std::move(to_cloud_), std::move(map), std::move(detector_),
-                std::move(clusterer_), std::move(classifier_), std::move(tracker_), std::move(p_))
+    using Next =
+        VoxelMotionPipeline<Camera, M, Detector, Clusterer, Classifier, TrackerT, Converter>;
+    return Next(std::move(to_cloud_), std::move(map), std::move(detector_), std::move(clusterer_),
+                std::move(classifier_), std::move(tracker_), std::move(p_))
         .resume_from(*this);
   }
 
@@ -290,8 +291,7 @@ class VoxelMotionPipeline {
     const float res = static_cast<float>(map_.resolution());
     out_.clusters = clusterer_.cluster(std::span<const VoxelKey>(out_.dynamic_voxels), res);
     gather_cluster_points(res);
-    const float floor_z =
-        out_.floor_level ? static_cast<float>(*out_.floor_level + 1) * res : 0.0f;
+    const float floor_z = out_.floor_level ? static_cast<float>(*out_.floor_level + 1) * res : 0.0f;
     out_.cluster_labels.clear();
     out_.cluster_detection.clear();
     out_.detections.clear();
@@ -301,10 +301,9 @@ class VoxelMotionPipeline {
                                                     point_offsets_[c + 1] - point_offsets_[c]);
       const ClassId label = classifier_.classify(ClusterObservation{cluster, points, floor_z, res});
       out_.cluster_labels.push_back(label);
-      const bool wanted =
-          p_.tracked_labels.empty() || std::find(p_.tracked_labels.begin(),
-                                                 p_.tracked_labels.end(), label) !=
-                                           p_.tracked_labels.end();
+      const bool wanted = p_.tracked_labels.empty() ||
+                          std::find(p_.tracked_labels.begin(), p_.tracked_labels.end(), label) !=
+                              p_.tracked_labels.end();
       out_.cluster_detection.push_back(wanted ? static_cast<int>(out_.detections.size()) : -1);
       if (wanted) out_.detections.push_back(detection_of(cluster, label, t));
     }
@@ -404,7 +403,8 @@ class VoxelMotionPipeline {
     }
     for (std::size_t c = 0; c < n; ++c) {
       if (sums_[c].w() > 0.0) {
-        out_.clusters[c].centroid = (sums_[c].template head<3>() / sums_[c].w()).template cast<float>();
+        out_.clusters[c].centroid =
+            (sums_[c].template head<3>() / sums_[c].w()).template cast<float>();
       }
     }
   }

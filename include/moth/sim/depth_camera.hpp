@@ -1,8 +1,9 @@
 #pragma once
 /// \file
 /// A pinhole time-of-flight / structured-light depth camera model, with ready-made
-/// configurations for the HoloLens 2 long-throw and AHAT modes (paper 000's sensor) and a
-/// Kinect-like 640×480 camera.
+/// configurations for the HoloLens 2 long-throw and AHAT modes (the sensor of the HMD study:
+/// Bösing, Puljiz & Hein, "MOTH: Moving Object Tracking via Head-Mounted Displays", VAM-HRI
+/// 2023) and a Kinect-like 640×480 camera.
 ///
 /// Sensor frame: optical (x right, y down, z forward), metres. Pixel (u, v) looks along
 /// normalize((u − cx)/fx, (v − cy)/fy, 1): integer coordinates are pixel centres (OpenCV).

@@ -3,7 +3,7 @@
 /// Sensor rigs: policies that give the sensor pose `T_world_sensor` (a `Rigid3d`; optical sensor
 /// frame: x right, y down, z forward) at any time. A static tripod, a head-mounted display worn by
 /// a walking, looking-around person and then put down on a table (the HMD study's protocol,
-/// paper 000 section 7), and a camera on a flying drone.
+/// Bösing, Puljiz & Hein, VAM-HRI 2023, section 7), and a camera on a flying drone.
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -3,16 +3,17 @@
 /// Ready-made simulated scenes: worlds, rigs and a suggested depth camera, each built
 /// deterministically from a seed. These are moth's built-in default data.
 ///
-/// - `hmd_study_scene`: paper 000 section 7, first data set (Experiment 1) — an 8 × 6 m room with
-///   desks, a pillar, a monitor and a glass panel; a HoloLens 2 maps it for ~80 s with nobody
+/// - `hmd_study_scene`: the HMD study (Bösing, Puljiz & Hein, "MOTH: Moving Object Tracking via
+///   Head-Mounted Displays", VAM-HRI 2023), section 7, first data set (Experiment 1) — an
+///   8 × 6 m room with desks, a pillar, a monitor and a glass panel; a HoloLens 2 maps it for ~80 s with nobody
 ///   around, is put on a table, then one person walks for ~75 s entering and leaving the depth
 ///   camera's view six times.
-/// - `hmd_tracking_scene`: paper 000 section 7.3 (Experiment 3, Table 1) — the same room and
+/// - `hmd_tracking_scene`: Bösing, Puljiz & Hein, VAM-HRI 2023, section 7.3 (Experiment 3, Table 1) — the same room and
 ///   mapping walk (~30 s), then one person walks for 97 s inside a tracking area in the view,
 ///   with stops for about a fifth of the time.
 /// - `multi_person_room`: several people walking random waypoint loops in a 10 × 8 m room, seen
 ///   by a static rig in a corner and by a head-mounted rig walking around.
-/// - `robot_arm_cell`: a moving robot arm in a cluttered cell (paper 000's second data set), a
+/// - `robot_arm_cell`: a moving robot arm in a cluttered cell (the HMD study's second data set), a
 ///   static rig and a worn head-mounted rig.
 /// - `drone_scene`: a drone and a thrown ball outdoors, seen from a tripod and from a camera on
 ///   a second drone.
@@ -102,7 +103,7 @@ inline void add_room(World& world, const RoomParams& r) {
 
 namespace detail {
 
-/// What `hmd_room` builds: paper 000's HMD room with the headset, before anyone walks in.
+/// What `hmd_room` builds: the HMD study's room with the headset, before anyone walks in.
 struct HmdRoom {
   Scenario scenario;  ///< Room, furniture and rig "hmd"; no actors yet, no time span.
   /// Where the headset rests, `T_world_sensor` (optical frame), from `static_from` on.
@@ -110,7 +111,7 @@ struct HmdRoom {
   double static_from = 0.0;  ///< s; the headset is on the table, static, from then on.
 };
 
-/// The part both HMD experiments share (paper 000 section 7): an 8 × 6 m room with two desks and
+/// The part both HMD experiments share (Bösing, Puljiz & Hein, VAM-HRI 2023, section 7): an 8 × 6 m room with two desks and
 /// a monitor, the rig's table, a pillar, a cabinet and a glass panel; the wearer maps it with
 /// the headset on from t = 0 (loops with pauses, jittered from `rng`) and puts it on the table
 /// at `mapping_duration` (seconds), looking into the room along +x.
@@ -170,7 +171,7 @@ struct HmdStudyParams {
   }
 };
 
-/// The HMD study's first data set (paper 000 section 7, Experiment 1): the room of
+/// The HMD study's first data set (Bösing, Puljiz & Hein, VAM-HRI 2023, section 7, Experiment 1): the room of
 /// `detail::hmd_room`, rig "hmd" (a `HeadMountedRig`); the person has id 1, appears at the
 /// doorway once the headset rests on the table, walks through the view to the left of the table,
 /// then crosses the view five more times between the two sides of the table (six entries in all).
@@ -227,7 +228,7 @@ struct HmdTrackingParams {
   }
 };
 
-/// The HMD study's tracking-accuracy data set (paper 000 section 7.3, Experiment 3, Table 1):
+/// The HMD study's tracking-accuracy data set (Bösing, Puljiz & Hein, VAM-HRI 2023, section 7.3, Experiment 3, Table 1):
 /// the room and mapping walk of `hmd_study_scene` (see `detail::hmd_room`), rig "hmd"; once the
 /// headset rests on the table, one person (id 1) walks for `tracking_duration` inside a
 /// tracking area in the depth camera's view — random waypoints 1.5–4 m from the camera and at

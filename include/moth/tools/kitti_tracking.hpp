@@ -38,7 +38,11 @@ struct KittiClassConfig {
   KittiMetric metric = KittiMetric::kGiou3d;
   double threshold = -0.2;
   KittiAssociator associator = KittiAssociator::kHungarian;
-  HitWindowLifecycle::Params lifecycle{3, 3, 2, 0, false};
+  HitWindowLifecycle::Params lifecycle{.confirm_hits = 3,
+                                       .confirm_window = 3,
+                                       .max_misses = 2,
+                                       .max_tentative_misses = 0,
+                                       .report_coasting = false};
   /// Report tracks in the first `confirm_hits` frames of a sequence even before confirmation
   /// (AB3DMOT's `frame_count <= min_hits` rule).
   bool report_at_start = true;

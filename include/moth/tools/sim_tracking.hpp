@@ -19,6 +19,7 @@
 #include "moth/eval/hota.hpp"
 #include "moth/eval/identity.hpp"
 #include "moth/eval/position_error.hpp"
+#include "moth/track/constant_velocity_tracker.hpp"
 
 namespace moth {
 
@@ -36,6 +37,8 @@ struct SimTrackingOptions {
   int confirm_window = 5;             ///< ... within this many frames
   int max_misses = 15;                ///< deleted after more misses (15: the HMD study)
   void validate() const;
+  /// The tracker's parameters (the fields above).
+  [[nodiscard]] GroundPlaneTrackerParams tracker_params() const;
 };
 
 /// Ground truth or a track at one instant, for plots.

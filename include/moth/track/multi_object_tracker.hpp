@@ -22,7 +22,8 @@ template <class T>
 concept MultiObjectTracker = requires {
   typename T::DetectionType;
   typename T::TrackType;
-} && requires(T& t, std::span<const typename T::DetectionType> detections, Timestamp time) {
+}
+&&requires(T& t, std::span<const typename T::DetectionType> detections, Timestamp time) {
   { t.step(detections, time) } -> std::convertible_to<std::span<const typename T::TrackType>>;
 };
 
