@@ -1,6 +1,7 @@
 #pragma once
 /// \file
-/// Voxel-centroid downsampling (paper 000, Algorithm 1 line 13: "downsample for a more uniform
+/// Voxel-centroid downsampling (Bösing, Puljiz & Hein, "MOTH: Moving Object Tracking via
+/// Head-Mounted Displays", VAM-HRI 2023, Algorithm 1 line 13: "downsample for a more uniform
 /// point density"): one output point per occupied voxel of the grid floor(p / voxel_size), the
 /// centroid of the input points in it. Output order is deterministic: voxels in the order of
 /// their first input point. Runs in O(n) with a flat open-addressing hash table whose storage is
@@ -23,6 +24,9 @@
 /// voxels (unique within any 8 × 8 × 8 voxels) answers most look-ups before the hash table. A
 /// stretch that the next block (or the producer's next span) continues is added once.
 /// `add_block_unchecked_avx2` takes points straight from a producer's AVX2 registers.
+///
+/// The member definitions are in impl/voxel_downsample_impl.hpp (portable code) and
+/// impl/voxel_downsample_avx2.hpp (AVX2 kernels), included at the end of this header.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -139,26 +143,7 @@ class VoxelDownsampler {
 #endif
 
   /// Replaces `out` with the centroids of the voxels added since `begin`, in first-seen order.
-  void finish(Cloud3f& out) {
-    flush_pending();
-    out.resize(acc_.size());
-    const double voxel = 1.0 / static_cast<double>(inv_);  // s = x · inv_, so x = s / inv_
-    constexpr double kUnit = 1.0 / kFractionOne;
-    for (std::size_t k = 0; k < acc_.size(); ++k) {
-      const Accumulator& a = acc_[k];
-      const double inv_n = kUnit / static_cast<double>(a.n);
-      const auto q = [&a](int shift) {
-        return static_cast<double>(static_cast<std::int64_t>((a.key >> shift) & kKeyMask) -
-                                   kKeyOffset);
-      };
-      out[k] =
-          Eigen::Vector3f(static_cast<float>((q(42) + static_cast<double>(a.fx) * inv_n) * voxel),
-                          static_cast<float>((q(21) + static_cast<double>(a.fy) * inv_n) * voxel),
-                          static_cast<float>((q(0) + static_cast<double>(a.fz) * inv_n) * voxel));
-      keys_[a.slot] = kEmpty;  // leave the table empty for the next call, touching only used slots
-    }
-    last_voxels_ = acc_.size();
-  }
+  void finish(Cloud3f& out);
 
   /// Number of input points that fell into each output voxel in the last call, in output order.
   [[nodiscard]] std::size_t points_in_voxel(std::size_t k) const noexcept {
@@ -208,15 +193,7 @@ class VoxelDownsampler {
   }
   // Index into acc_ of voxel (qx, qy, qz): from the direct-mapped cache of recently used voxels
   // (neighbouring points hit it), else from the hash table.
-  MOTH_ALWAYS_INLINE std::size_t acc_index(std::int32_t qx, std::int32_t qy, std::int32_t qz) {
-    const std::uint64_t key = pack(qx, qy, qz);
-    CacheEntry& c = cache_[static_cast<std::size_t>((qx & 7) | ((qy & 7) << 3) | ((qz & 7) << 6))];
-    if (c.key != key) {
-      c.key = key;
-      c.acc = static_cast<std::uint32_t>(find_or_insert(key));
-    }
-    return c.acc;
-  }
+  MOTH_ALWAYS_INLINE std::size_t acc_index(std::int32_t qx, std::int32_t qy, std::int32_t qz);
 
   // Block scratch of `add_points` (m ≤ kBlock points): q_[c][kPad + k] = floor(s) of point k's
   // coordinate c, q_[c][kPad − 1] = the pending stretch's (or kNoVoxel); e_[c][k] = sum of
@@ -227,199 +204,42 @@ class VoxelDownsampler {
 
   // The grid check first, so that the key loop only ever casts in-range values (the cast is
   // undefined for the others).
-  void check_block(const float* x, const float* y, const float* z, std::size_t m) const {
-    for (std::size_t k = 0; k < m; ++k) {
-      const float sx = x[k] * inv_, sy = y[k] * inv_, sz = z[k] * inv_;
-      if (!(in_grid(sx) && in_grid(sy) && in_grid(sz)))
-        out_of_grid(added_ + k, Eigen::Vector3f(x[k], y[k], z[k]), voxel_);
-    }
-  }
+  void check_block(const float* x, const float* y, const float* z, std::size_t m) const;
   MOTH_ALWAYS_INLINE void block_scalar(const float* x, const float* y, const float* z,
-                                       std::size_t m) {
-    const float inv = inv_;
-    int bad = 0;  // branch-free, vectorises
-    for (std::size_t k = 0; k < m; ++k)
-      bad |= int(!in_grid(x[k] * inv)) | int(!in_grid(y[k] * inv)) | int(!in_grid(z[k] * inv));
-    if (bad != 0) check_block(x, y, z, m);
-    // Loops the compiler vectorises (voxel indices, fractions, voxel changes), then the serial
-    // prefix sums and the bit mask.
-    const float* in[3] = {x, y, z};
-    std::uint32_t f[3][kBlock];
-    for (int c = 0; c < 3; ++c) {
-      q_[c][kPad - 1] = pending_n_ != 0 ? pending_q_[c] : kNoVoxel;  // point 0 may continue it
-      std::int32_t* q = q_[c] + kPad;
-      std::uint32_t* fc = f[c];
-      const float* v = in[c];
-      for (std::size_t k = 0; k < m; ++k) {
-        const float sk = v[k] * inv;
-        const std::int32_t qk = detail::floor_to_int(sk);
-        q[k] = qk;
-        fc[k] = fraction(sk, qk);
-      }
-    }
-    for (int c = 0; c < 3; ++c) {
-      std::uint32_t* e = e_[c];
-      const std::uint32_t* fc = f[c];
-      std::uint32_t sum = 0;
-      e[0] = 0;
-      for (std::size_t k = 0; k < m; ++k) e[k + 1] = sum += fc[k];
-    }
-    std::uint8_t differs[kBlock];
-    const std::int32_t *qx = q_[0] + kPad, *qy = q_[1] + kPad, *qz = q_[2] + kPad;
-    for (std::size_t k = 0; k < m; ++k)
-      differs[k] = static_cast<std::uint8_t>((qx[k] != qx[k - 1]) | (qy[k] != qy[k - 1]) |
-                                             (qz[k] != qz[k - 1]));
-    std::uint64_t starts = 0;
-    for (std::size_t k = 0; k < m; ++k) starts |= std::uint64_t{differs[k]} << k;
-    starts_ = starts;
-  }
+                                       std::size_t m);
 #ifdef MOTH_SIMD_AVX2
   // One coordinate of eight points of `block_avx2`: s = coordinate · inv (lanes past the block
   // are 0), stores q = floor(s) at `q` and the inclusive prefix sums of the fractions (plus
   // `carry`, the sum of the earlier vectors, broadcast) at `e`; `absmax` collects the largest
   // |s| as bits (NaN above +inf) when kCheck, `same` the lanes whose q equals the previous
   // point's.
-  struct Avx2Coord {
-    __m256i carry;   // the sum of the earlier vectors, broadcast
-    __m256i last_q;  // lane 0: the q of the previous point
-    __m256i absmax;
-  };
+  struct Avx2Coord;
   template <bool kCheck>
   MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE static void coord_avx2(__m256 s, Avx2Coord& c, __m256i& same,
                                                              std::int32_t* q_out,
-                                                             std::uint32_t* e_out) {
-    const __m256i rotate = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);
-    const __m256i last = _mm256_set1_epi32(7);
-    if constexpr (kCheck) {
-      c.absmax = _mm256_max_epi32(
-          c.absmax, _mm256_and_si256(_mm256_castps_si256(s), _mm256_set1_epi32(0x7fffffff)));
-    }
-    const __m256 fl = _mm256_floor_ps(s);
-    const __m256i q = _mm256_cvttps_epi32(fl);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(q_out), q);
-    // The previous point's q: this vector rotated by one lane, lane 0 from the last vector
-    // rotated (its lane 7).
-    const __m256i rotated = _mm256_permutevar8x32_epi32(q, rotate);
-    same =
-        _mm256_and_si256(same, _mm256_cmpeq_epi32(q, _mm256_blend_epi32(rotated, c.last_q, 0x01)));
-    c.last_q = rotated;
-    // Inclusive prefix sum of the fractions: within each 128-bit half, then across.
-    __m256i f =
-        _mm256_cvttps_epi32(_mm256_mul_ps(_mm256_sub_ps(s, fl), _mm256_set1_ps(kFractionOne)));
-    f = _mm256_add_epi32(f, _mm256_slli_si256(f, 4));
-    f = _mm256_add_epi32(f, _mm256_slli_si256(f, 8));
-    f = _mm256_add_epi32(f, _mm256_permute2x128_si256(_mm256_shuffle_epi32(f, 0xFF), f, 0x08));
-    f = _mm256_add_epi32(f, c.carry);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(e_out), f);
-    c.carry = _mm256_permutevar8x32_epi32(f, last);
-  }
+                                                             std::uint32_t* e_out);
   // Points j .. j + 7 of `block_avx2_impl` (kTail: the last, partial vector).
   template <bool kCheck, bool kTail, class Source>
   MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void step_avx2(const Source& source, std::size_t j,
                                                      std::size_t m, __m256 inv, Avx2Coord& cx,
                                                      Avx2Coord& cy, Avx2Coord& cz,
-                                                     std::uint64_t& starts) {
-    __m256 x, y, z;
-    if constexpr (kTail) {
-      source.partial(j, m - j, x, y, z);
-    } else {
-      source.full(j, x, y, z);
-    }
-    __m256 sx = _mm256_mul_ps(x, inv), sy = _mm256_mul_ps(y, inv), sz = _mm256_mul_ps(z, inv);
-    if constexpr (kTail) {  // lanes past the block: 0
-      const __m256 live = _mm256_castsi256_ps(avx2_first_lanes(m - j));
-      sx = _mm256_and_ps(sx, live), sy = _mm256_and_ps(sy, live), sz = _mm256_and_ps(sz, live);
-    }
-    __m256i same = _mm256_set1_epi32(-1);
-    coord_avx2<kCheck>(sx, cx, same, q_[0] + kPad + j, e_[0] + 1 + j);
-    coord_avx2<kCheck>(sy, cy, same, q_[1] + kPad + j, e_[1] + 1 + j);
-    coord_avx2<kCheck>(sz, cz, same, q_[2] + kPad + j, e_[2] + 1 + j);
-    starts |= static_cast<std::uint64_t>(~_mm256_movemask_ps(_mm256_castsi256_ps(same)) & 0xFF)
-              << j;
-  }
+                                                     std::uint64_t& starts);
   // The scratch of a block of m ≤ kBlock points that `source` gives eight at a time:
   // `source.full(j, x, y, z)` points j .. j + 7, `source.partial(j, live, x, y, z)` the last
   // live < 8 of them (other lanes: anything). Returns false when kCheck and a point is beyond
   // the grid (or not finite).
   template <bool kCheck, class Source>
-  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE bool block_avx2_impl(const Source& source, std::size_t m) {
-    const __m256 inv = _mm256_set1_ps(inv_);
-    const auto start = [this](int c) { return pending_n_ != 0 ? pending_q_[c] : kNoVoxel; };
-    Avx2Coord cx{_mm256_setzero_si256(), _mm256_set1_epi32(start(0)), _mm256_setzero_si256()};
-    Avx2Coord cy{_mm256_setzero_si256(), _mm256_set1_epi32(start(1)), _mm256_setzero_si256()};
-    Avx2Coord cz{_mm256_setzero_si256(), _mm256_set1_epi32(start(2)), _mm256_setzero_si256()};
-    std::uint64_t starts = 0;
-    std::size_t j = 0;
-    for (; j + 8 <= m; j += 8) step_avx2<kCheck, false>(source, j, m, inv, cx, cy, cz, starts);
-    if (j < m) step_avx2<kCheck, true>(source, j, m, inv, cx, cy, cz, starts);
-    e_[0][0] = e_[1][0] = e_[2][0] = 0;
-    starts_ = m == kBlock ? starts : starts & ((std::uint64_t{1} << m) - 1);
-    if constexpr (kCheck) {
-      // Every |s| < kMaxVoxelIndex (as bits: NaN and ±inf are above).
-      const __m256i absmax = _mm256_max_epi32(_mm256_max_epi32(cx.absmax, cy.absmax), cz.absmax);
-      const __m256i limit =
-          _mm256_set1_epi32(std::bit_cast<std::int32_t>(static_cast<float>(kMaxVoxelIndex)));
-      return _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(limit, absmax))) == 0xFF;
-    }
-    return true;
-  }
+  MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE bool block_avx2_impl(const Source& source, std::size_t m);
   // Source of `block_avx2_impl`: coordinate arrays (lanes past the block are not read).
-  struct ArraysAvx2 {
-    const float *x, *y, *z;
-    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void full(std::size_t j, __m256& ox, __m256& oy,
-                                                  __m256& oz) const {
-      ox = _mm256_loadu_ps(x + j), oy = _mm256_loadu_ps(y + j), oz = _mm256_loadu_ps(z + j);
-    }
-    MOTH_TARGET_AVX2 MOTH_ALWAYS_INLINE void partial(std::size_t j, std::size_t live, __m256& ox,
-                                                     __m256& oy, __m256& oz) const {
-      const __m256i mask = avx2_first_lanes(live);
-      ox = _mm256_maskload_ps(x + j, mask), oy = _mm256_maskload_ps(y + j, mask),
-      oz = _mm256_maskload_ps(z + j, mask);
-    }
-  };
-  MOTH_TARGET_AVX2 void block_avx2(const float* x, const float* y, const float* z, std::size_t m) {
-    if (!block_avx2_impl<true>(ArraysAvx2{x, y, z}, m)) check_block(x, y, z, m);  // throws
-  }
+  struct ArraysAvx2;
+  MOTH_TARGET_AVX2 void block_avx2(const float* x, const float* y, const float* z, std::size_t m);
 #endif
 
   // One accumulator update per stretch of the block in the scratch, except that the block's
   // last stretch stays pending: the next block's first points may continue it (blocks and
   // producers' spans split stretches), so it is added with them, once. Pending sums live in
   // registers during the loop.
-  MOTH_ALWAYS_INLINE void add_stretches(std::size_t m) {
-    std::uint64_t starts = starts_;
-    const std::int32_t *qx = q_[0] + kPad, *qy = q_[1] + kPad, *qz = q_[2] + kPad;
-    std::int32_t pqx = pending_q_[0], pqy = pending_q_[1], pqz = pending_q_[2];
-    std::uint64_t pfx = pending_f_[0], pfy = pending_f_[1], pfz = pending_f_[2];
-    std::int64_t pn = pending_n_;
-    // Sums of the stretch [a, b) (uint32 differences: exact, a stretch sums < 2^30).
-    const auto sum = [this](int c, std::size_t a, std::size_t b) {
-      return std::uint64_t{e_[c][b] - e_[c][a]};
-    };
-    std::size_t a = 0;
-    if ((starts & 1) == 0) {  // point 0 continues the pending stretch
-      const std::size_t b = starts != 0 ? static_cast<std::size_t>(std::countr_zero(starts)) : m;
-      pfx += sum(0, 0, b), pfy += sum(1, 0, b), pfz += sum(2, 0, b);
-      pn += static_cast<std::int64_t>(b);
-      a = b;
-    } else {
-      starts &= starts - 1;
-    }
-    // Now a = start of the next stretch (or m), starts = the starts after it.
-    while (a < m) {
-      if (pn != 0) add_to_voxel(pqx, pqy, pqz, pfx, pfy, pfz, pn);  // the pending one is complete
-      const std::size_t b = starts != 0 ? static_cast<std::size_t>(std::countr_zero(starts)) : m;
-      starts &= starts - 1;
-      pqx = qx[a], pqy = qy[a], pqz = qz[a];
-      pfx = sum(0, a, b), pfy = sum(1, a, b), pfz = sum(2, a, b);
-      pn = static_cast<std::int64_t>(b - a);
-      a = b;
-    }
-    pending_q_[0] = pqx, pending_q_[1] = pqy, pending_q_[2] = pqz;
-    pending_f_[0] = pfx, pending_f_[1] = pfy, pending_f_[2] = pfz;
-    pending_n_ = pn;
-    added_ += m;
-  }
+  MOTH_ALWAYS_INLINE void add_stretches(std::size_t m);
   // Adds the pending stretch to its voxel.
   MOTH_ALWAYS_INLINE void flush_pending() {
     if (pending_n_ == 0) return;
@@ -442,50 +262,13 @@ class VoxelDownsampler {
     return key ^ (key >> 32);
   }
   // Index into acc_ of `key`'s voxel, adding it when new. The table stays at most half full.
-  [[gnu::noinline]] std::size_t find_or_insert(std::uint64_t key) {
-    std::uint64_t mask = keys_.size() - 1;
-    std::uint64_t slot = hash(key) & mask;
-    while (keys_[slot] != key && keys_[slot] != kEmpty) slot = (slot + 1) & mask;
-    if (keys_[slot] == key) return slot_acc_[slot];
-    if (2 * (acc_.size() + 1) > keys_.size()) {
-      rehash(2 * keys_.size());
-      mask = keys_.size() - 1;
-      slot = hash(key) & mask;
-      while (keys_[slot] != kEmpty) slot = (slot + 1) & mask;
-    }
-    keys_[slot] = key;
-    slot_acc_[slot] = static_cast<std::uint32_t>(acc_.size());
-    acc_.push_back(Accumulator{0, 0, 0, 0, key, slot});
-    return acc_.size() - 1;
-  }
-  void rehash(std::size_t capacity) {
-    keys_.assign(capacity, kEmpty);
-    slot_acc_.assign(capacity, 0);
-    const std::uint64_t mask = capacity - 1;
-    for (std::size_t k = 0; k < acc_.size(); ++k) {
-      std::uint64_t slot = hash(acc_[k].key) & mask;
-      while (keys_[slot] != kEmpty) slot = (slot + 1) & mask;
-      keys_[slot] = acc_[k].key;
-      slot_acc_[slot] = static_cast<std::uint32_t>(k);
-      acc_[k].slot = slot;
-    }
-  }
+  [[gnu::noinline]] inline std::size_t find_or_insert(std::uint64_t key);
+  void rehash(std::size_t capacity);
   // Sizes the table for ~4× the previous call's voxel count, so that it stays cache-resident
   // (voxels are usually far fewer than points); it grows by rehashing when needed.
-  void prepare_table(std::size_t n) {
-    const std::size_t want = std::bit_ceil(std::max<std::size_t>(4 * last_voxels_, 1024));
-    if (keys_.size() < want || keys_.size() > 8 * want) {
-      keys_.assign(want, kEmpty);
-      slot_acc_.assign(want, 0);
-    }
-    acc_.reserve(std::min<std::size_t>(n, std::max<std::size_t>(2 * last_voxels_, 1024)));
-  }
+  void prepare_table(std::size_t n);
   [[noreturn, gnu::cold]] static void out_of_grid(std::size_t i, const Eigen::Vector3f& p,
-                                                  float voxel_size) {
-    raise_invalid("voxel_centroid_downsample: point ", i, " = (", p.x(), ", ", p.y(), ", ", p.z(),
-                  ") is non-finite or beyond ", kMaxVoxelIndex, " voxels of ", voxel_size,
-                  " m from the origin");
-  }
+                                                  float voxel_size);
 
   std::vector<std::uint64_t> keys_;             // open-addressing table, kEmpty = free slot
   std::vector<std::uint32_t> slot_acc_;         // slot -> index into acc_
@@ -512,3 +295,7 @@ inline void voxel_centroid_downsample(const Cloud3f& in, float voxel_size, Cloud
 }
 
 }  // namespace moth
+
+// Member definitions: the portable code, then the AVX2 kernels.
+#include "moth/sensor/impl/voxel_downsample_avx2.hpp"
+#include "moth/sensor/impl/voxel_downsample_impl.hpp"
