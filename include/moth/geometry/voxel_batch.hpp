@@ -251,7 +251,7 @@ inline std::size_t voxel_grid_indices(const float* xyz, std::size_t n, float res
       out[i] = -1;
       continue;
     }
-    const VoxelKey k = detail::voxel_of_scaled(p, inv);
+    const VoxelKey k = voxel_of_scaled(p, inv);
     out[i] = (k.x - grid.lo.x) + sy * (k.y - grid.lo.y) + sz * (k.z - grid.lo.z);
     ++accepted;
   }

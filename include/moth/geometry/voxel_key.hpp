@@ -33,32 +33,33 @@ inline constexpr std::int32_t kMaxVoxelCoordinate = (1 << 20) - 1;
 /// The six face neighbours' offsets, in the order +x, −x, +y, −y, +z, −z.
 inline constexpr VoxelKey kFaceNeighbours[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
 
-namespace detail {
-/// floor(v) as an integer for finite |v| < 2^31 — equal to std::floor, without its library call
-/// on baseline x86-64 (no SSE4.1 rounding instruction).
+/// floor(v) as an integer, for finite v with |v| < 2^31 (v in grid units, e.g. metres times
+/// the reciprocal of the voxel edge): equal to `static_cast<std::int32_t>(std::floor(v))`,
+/// without floor's library call on baseline x86-64, which has no SSE4.1 rounding instruction.
+/// The voxel index of every grid in moth (`voxel_of`, `VoxelDownsampler`).
 template <class Scalar>
 [[nodiscard]] MOTH_ALWAYS_INLINE std::int32_t floor_to_int(Scalar v) noexcept {
   const auto i = static_cast<std::int32_t>(v);
   return i - static_cast<std::int32_t>(v < static_cast<Scalar>(i));
 }
-}  // namespace detail
 
-namespace detail {
-/// `voxel_of` with the reciprocal of the resolution precomputed (`Scalar(1) / resolution`, as
-/// `voxel_of` computes it): the same keys, for loops over many points.
+/// `voxel_of` with the reciprocal of the resolution precomputed: `inv_resolution` is
+/// `Scalar(1) / resolution` (1/m), computed as `voxel_of` computes it, so the keys are the same.
+/// For loops over many points (`p` in metres, finite and within the key range, see
+/// `voxel_in_range`), where the division would otherwise be repeated per point.
 template <class Scalar>
-[[nodiscard]] MOTH_ALWAYS_INLINE VoxelKey voxel_of_scaled(const Eigen::Matrix<Scalar, 3, 1>& p, Scalar inv_resolution) {
+[[nodiscard]] MOTH_ALWAYS_INLINE VoxelKey voxel_of_scaled(const Eigen::Matrix<Scalar, 3, 1>& p,
+                                                          Scalar inv_resolution) {
   return {floor_to_int(p.x() * inv_resolution), floor_to_int(p.y() * inv_resolution),
           floor_to_int(p.z() * inv_resolution)};
 }
-}  // namespace detail
 
 /// The voxel containing `p` (metres) at `resolution` (metres): floor(p · (1 / resolution)) per
 /// axis, computed in `Scalar` (as OctoMap, which multiplies by the reciprocal too). `p` must be
 /// finite and within the key range (callers check; see `voxel_in_range`).
 template <class Scalar>
 [[nodiscard]] MOTH_ALWAYS_INLINE VoxelKey voxel_of(const Eigen::Matrix<Scalar, 3, 1>& p, Scalar resolution) {
-  return detail::voxel_of_scaled(p, Scalar(1) / resolution);
+  return voxel_of_scaled(p, Scalar(1) / resolution);
 }
 
 /// True when `p` is finite and its voxel's coordinates fit `kMaxVoxelCoordinate`.

@@ -74,21 +74,24 @@ struct OccupancyMapParams {
   }
 };
 
-namespace detail {
-/// Where the beam from `origin` to `point` ends: at the point (a hit), or cut at `max_range`
-/// (m, ≤ 0: no limit) without a hit. Shared by the map backends.
+/// Where a range beam ends after `OccupancyMapParams::max_range` is applied (see `cut_beam`).
 struct BeamEnd {
-  Eigen::Vector3f end;
-  bool hit;
+  Eigen::Vector3f end;  ///< Map frame, m: the measured point, or the point at max_range.
+  bool hit;             ///< True when `end` is the measured point (its voxel becomes occupied).
 };
-[[nodiscard]] inline BeamEnd cut_beam(const Eigen::Vector3f& origin, const Eigen::Vector3f& point, float max_range) {
+
+/// The `max_range` rule of every `OccupancyMap` backend, in one place so that they agree: the
+/// beam from `origin` to `point` (map frame, m) ends at the point with a hit, or, when the point
+/// is farther than `max_range` (m; ≤ 0: no limit), at `max_range` along the beam without a hit:
+/// such a beam clears free space but marks no voxel occupied.
+[[nodiscard]] inline BeamEnd cut_beam(const Eigen::Vector3f& origin, const Eigen::Vector3f& point,
+                                      float max_range) {
   if (max_range > 0.0f) {
     const float len = (point - origin).norm();
     if (len > max_range) return {origin + (point - origin) * (max_range / len), false};
   }
   return {point, true};
 }
-}  // namespace detail
 
 /// log(p / (1 − p)).
 [[nodiscard]] inline float logit(float p) { return std::log(p / (1.0f - p)); }

@@ -159,7 +159,7 @@ class OctomapOccupancyMap {
           ++skipped_;
           continue;
         }
-        const auto [end, hit] = detail::cut_beam(origin, p, p_.max_range);
+        const auto [end, hit] = cut_beam(origin, p, p_.max_range);
         cast(origin, end, hit);
       }
     }

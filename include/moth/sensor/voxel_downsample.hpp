@@ -86,8 +86,7 @@ class VoxelDownsampler {
     const float sx = p.x() * inv_, sy = p.y() * inv_, sz = p.z() * inv_;
     if (!(in_grid(sx) && in_grid(sy) && in_grid(sz))) out_of_grid(added_, p, voxel_);
     flush_pending();  // keeps the first-seen order of the voxels
-    const std::int32_t qx = detail::floor_to_int(sx), qy = detail::floor_to_int(sy),
-                       qz = detail::floor_to_int(sz);
+    const std::int32_t qx = floor_to_int(sx), qy = floor_to_int(sy), qz = floor_to_int(sz);
     Accumulator& a = acc_[acc_index(qx, qy, qz)];
     a.fx += fraction(sx, qx), a.fy += fraction(sy, qy), a.fz += fraction(sz, qz);
     ++a.n;

@@ -245,11 +245,11 @@ MOTH_ALWAYS_INLINE void HashedOccupancyMap::for_each_beam(
     Eigen::Vector3f end = p;
     bool hit = true;
     if (cut) {
-      const detail::BeamEnd c = detail::cut_beam(origin, p, p_.max_range);
+      const BeamEnd c = cut_beam(origin, p, p_.max_range);
       end = c.end;
       hit = c.hit;
     }
-    const VoxelKey key = detail::voxel_of_scaled(end, inv_res);
+    const VoxelKey key = voxel_of_scaled(end, inv_res);
     if (hit && one_per_voxel) {
       // Neighbouring pixels mostly end in the same voxel: compare keys before anything else.
       if (key == previous_end) continue;
@@ -277,7 +277,7 @@ MOTH_ALWAYS_INLINE void HashedOccupancyMap::for_each_artificial_beam(
       ++skipped_;
       continue;
     }
-    f(end, detail::voxel_of_scaled(end, inv_res));
+    f(end, voxel_of_scaled(end, inv_res));
   }
 }
 

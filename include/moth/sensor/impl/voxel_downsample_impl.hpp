@@ -76,7 +76,7 @@ MOTH_ALWAYS_INLINE void VoxelDownsampler::block_scalar(const float* x, const flo
     const float* v = in[c];
     for (std::size_t k = 0; k < m; ++k) {
       const float sk = v[k] * inv;
-      const std::int32_t qk = detail::floor_to_int(sk);
+      const std::int32_t qk = floor_to_int(sk);
       q[k] = qk;
       fc[k] = fraction(sk, qk);
     }
