@@ -11,10 +11,7 @@
 /// with SSE2 otherwise: the three interleaved coordinates are deinterleaved with blends and
 /// permutes (AVX2) or six shuffles (SSE2). Elsewhere the scalar loop runs. A `SimdIsa`
 /// (core/simd.hpp) argument selects a path explicitly (the tests run every available one against
-/// the scalar definitions).
-/// Measured on simulated HoloLens 2 AHAT frames (180k points) in the hashed map, the two passes
-/// together (perf shares of `bm_occupancy_map`): about 7 ns a point scalar, 2.2 ns with SSE2,
-/// 1.2 ns with AVX2.
+/// the scalar definitions). Cost per point of each path: benchmarks/README.md.
 
 #include <Eigen/Core>
 #include <algorithm>

@@ -11,9 +11,9 @@
 /// the voxels sharing it is visited, so that consecutive voxels always share a face (the walk is
 /// 6-connected) and the walk always ends in the voxel of `end`. The crossing parameters are set
 /// up in double precision and then stepped in 2^-54 fixed point, so sums along a beam are exact
-/// and a step is integer compares and selects. In the hashed map's grid walk (two walks in
-/// lockstep) a step takes about 2.7 ns on long-throw frames; GCC still emits some of the selects
-/// as branches, and a mask-only step measured slower (register pressure with two walks).
+/// and a step is integer compares and selects. GCC still emits some of the selects as branches;
+/// a mask-only step was slower in the hashed map's grid walk (register pressure with two walks in
+/// lockstep; timings: benchmarks/README.md).
 
 #include <Eigen/Core>
 #include <cmath>

@@ -1,7 +1,8 @@
 #pragma once
 /// \file
 /// `MotionDifferencer`: moving-object detection by occupancy differencing (Azim & Aycard, IV
-/// 2012), with the HMD study's changes (paper 000 section 5). Each frame, every voxel of the
+/// 2012), with the changes of the HMD study (Bösing, Puljiz & Hein, "MOTH: Moving Object
+/// Tracking via Head-Mounted Displays", VAM-HRI 2023, section 5). Each frame, every voxel of the
 /// map's observation is compared with the map's state before the frame (call `update` between
 /// `map.observe` and `map.commit`), giving one of six transitions:
 ///

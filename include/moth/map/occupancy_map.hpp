@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// The `OccupancyMap` concept: a probabilistic voxel map built from range beams (the HMD study's
-/// voxel grid, after Azim & Aycard, IV 2012), with moth's own backend
+/// The `OccupancyMap` concept: a probabilistic voxel map built from range beams (the voxel grid of
+/// the HMD study, Bösing, Puljiz & Hein, "MOTH: Moving Object Tracking via Head-Mounted
+/// Displays", VAM-HRI 2023, after Azim & Aycard, IV 2012), with moth's own backend
 /// (`HashedOccupancyMap`, moth/map/hashed_occupancy_map.hpp) and an OctoMap one
 /// (`OctomapOccupancyMap`, moth/octomap/octomap_occupancy_map.hpp).
 ///
@@ -36,7 +37,7 @@ enum class Occupancy : std::uint8_t {
 
 /// Which free voxels of a frame are not counted as free: the study's fix for a sensor with a
 /// limited field of view, whose edge beams "clear" voxels that hold an obstacle just outside the
-/// view (paper 000 section 5, Fig. 2).
+/// view (the HMD study, section 5, Fig. 2).
 enum class FreeBorderRule : std::uint8_t {
   kKeepAll,        ///< every crossed voxel is free (plain beam model)
   kUnknownInMap,   ///< drop free voxels with a face neighbour that is unknown both in the map and

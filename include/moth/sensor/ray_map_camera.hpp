@@ -2,8 +2,9 @@
 /// \file
 /// A camera given by a per-pixel table of unit-plane coordinates, a `CameraModel`. This is what
 /// HoloLens 2 research mode provides (`MapImagePointToCameraUnitPlane` evaluated at every pixel
-/// centre) and what paper 000's Algorithm 1 calls the "pixel undistortion map": pixel (u, v)
-/// looks along normalize(x, y, 1), and a NaN pair marks a pixel with no mapping.
+/// centre) and what Algorithm 1 of Bösing, Puljiz & Hein, "MOTH: Moving Object Tracking via
+/// Head-Mounted Displays", VAM-HRI 2023, calls the "pixel undistortion map": pixel (u, v) looks
+/// along normalize(x, y, 1), and a NaN pair marks a pixel with no mapping.
 ///
 /// Sensor frame: optical (x right, y down, z forward), metres. Pixels: integer = pixel centre.
 /// `project` inverts the table: an initial guess from a pinhole fitted to the table, a greedy
