@@ -234,6 +234,6 @@ class DepthClusterer {
 
 }  // namespace moth
 
-// Member definitions: the portable code, then the AVX2 kernels.
+// Member definitions: the AVX2 kernels (compiled only where MOTH_SIMD_AVX2) and the portable code.
 #include "moth/sensor/impl/depth_clustering_avx2.hpp"
 #include "moth/sensor/impl/depth_clustering_impl.hpp"

@@ -300,6 +300,6 @@ class DepthToCloud {
 
 }  // namespace moth
 
-// Member definitions: the portable code, then the AVX2 kernels.
+// Member definitions: the AVX2 kernels (compiled only where MOTH_SIMD_AVX2) and the portable code.
 #include "moth/sensor/impl/depth_to_cloud_avx2.hpp"
 #include "moth/sensor/impl/depth_to_cloud_impl.hpp"

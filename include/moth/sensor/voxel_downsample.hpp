@@ -295,6 +295,6 @@ inline void voxel_centroid_downsample(const Cloud3f& in, float voxel_size, Cloud
 
 }  // namespace moth
 
-// Member definitions: the portable code, then the AVX2 kernels.
+// Member definitions: the AVX2 kernels (compiled only where MOTH_SIMD_AVX2) and the portable code.
 #include "moth/sensor/impl/voxel_downsample_avx2.hpp"
 #include "moth/sensor/impl/voxel_downsample_impl.hpp"
