@@ -41,8 +41,15 @@ void expect_same(const DepthCloud& a, const DepthCloud& b) {
   EXPECT_EQ(a.clustered_out, b.clustered_out);
 }
 
-TEST(OpenCvDepth, Uint16AndFloatMatsMatchTheImageViewPath) {
+// The small camera's images hold z-depth.
+DepthToCloudParams z_depth() {
   DepthToCloudParams p;
+  p.encoding = moth::DepthEncoding::kZ;
+  return p;
+}
+
+TEST(OpenCvDepth, Uint16AndFloatMatsMatchTheImageViewPath) {
+  DepthToCloudParams p = z_depth();
   p.clustering.min_cluster_pixels = 5;
   DepthToCloud stage(small_camera(), p);
   const cv::Mat mm = depth_mm(30, 40);
@@ -59,7 +66,7 @@ TEST(OpenCvDepth, Uint16AndFloatMatsMatchTheImageViewPath) {
 }
 
 TEST(OpenCvDepth, RegionOfInterestIsReadWithoutCopying) {
-  DepthToCloud stage(small_camera(), DepthToCloudParams{});
+  DepthToCloud stage(small_camera(), z_depth());
   const cv::Mat big = depth_mm(50, 70);
   const cv::Mat roi = big(cv::Rect(10, 5, 40, 30));  // x, y, width, height
   ASSERT_FALSE(roi.isContinuous());
@@ -75,7 +82,7 @@ TEST(OpenCvDepth, RegionOfInterestIsReadWithoutCopying) {
 }
 
 TEST(OpenCvDepth, OtherTypesAreRejected) {
-  DepthToCloud stage(small_camera(), DepthToCloudParams{});
+  DepthToCloud stage(small_camera(), z_depth());
   DepthCloud out;
   const cv::Mat bytes(30, 40, CV_8UC1, cv::Scalar(3));
   try {

@@ -344,6 +344,7 @@ TEST(DepthToCloud, MillimetresFedAsMetresAreCaught) {
     }
   }
   DepthToCloudParams p;  // defaults: max_depth 6 m, float_scale 1, depth_scale 0.001
+  p.encoding = encoding_of(cp);
   DepthToCloud stage(pinhole_of(cp), p);
   DepthCloud out;
   out.pixels = -7;  // unchanged when it throws
@@ -699,6 +700,21 @@ TEST(VoxelDownsample, AddPointsMatchesAddAndChecksTheGrid) {
       }
     }
   }
+}
+
+// The encoding has no default: a parameter that silently bends every cloud must be chosen.
+TEST(DepthToCloud, AnUnsetEncodingIsRefused) {
+  const sim::DepthCameraParams cp = sim::kinect_like();
+  DepthToCloudParams p;
+  EXPECT_EQ(p.encoding, DepthEncoding::kUnspecified);
+  try {
+    DepthToCloud stage(pinhole_of(cp), p);
+    FAIL() << "expected InvalidArgument";
+  } catch (const moth::InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("DepthToCloudParams.encoding"), std::string::npos) << e.what();
+  }
+  p.encoding = DepthEncoding::kZ;
+  EXPECT_NO_THROW(DepthToCloud(pinhole_of(cp), p));
 }
 
 }  // namespace

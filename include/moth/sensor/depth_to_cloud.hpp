@@ -70,11 +70,17 @@ namespace moth {
 enum class DepthEncoding : std::uint8_t {
   kRadial,  ///< Range along the pixel's ray (HoloLens 2 research mode).
   kZ,       ///< Distance along the optical axis (Kinect, RealSense, Asus Xtion).
+  /// Not chosen: `DepthToCloudParams::validate` refuses it. There is no default because the
+  /// wrong encoding bends every cloud without an error (z-depth read as range pulls the image's
+  /// edges towards the camera).
+  kUnspecified,
 };
 
 /// Parameters of `DepthToCloud`.
 struct DepthToCloudParams {
-  DepthEncoding encoding = DepthEncoding::kRadial;  ///< What pixel values measure.
+  /// What pixel values measure; must be chosen (the presets of
+  /// moth/pipeline/voxel_motion_presets.hpp choose it for their sensors).
+  DepthEncoding encoding = DepthEncoding::kUnspecified;
   double depth_scale =
       0.001;  ///< Metres per unit of `uint16_t` images (0.001 = millimetres), finite, > 0.
   double float_scale = 1.0;       ///< Metres per unit of `float` images, finite, > 0.
@@ -92,6 +98,11 @@ struct DepthToCloudParams {
 
   /// Throws `InvalidArgument` naming the first field out of its range.
   void validate() const {
+    if (encoding != DepthEncoding::kRadial && encoding != DepthEncoding::kZ) {
+      raise_invalid("DepthToCloudParams.encoding is not set: choose DepthEncoding::kRadial (range "
+                    "along the pixel's ray: HoloLens 2) or DepthEncoding::kZ (z-depth: Kinect, "
+                    "RealSense, Asus Xtion), or start from a preset");
+    }
     require_positive("DepthToCloudParams.depth_scale", depth_scale);
     require_positive("DepthToCloudParams.float_scale", float_scale);
     require_finite("DepthToCloudParams.max_depth", max_depth);
