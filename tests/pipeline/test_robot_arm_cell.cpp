@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <string>
 
@@ -56,12 +57,25 @@ ArmRun run_cell(const std::string& rig_name) {
       ++r.labels[trk.id][trk.label];
     }
   }
+  // What the comments below quote (run: moth_test_eval --gtest_filter='RobotArmCell.*').
+  std::printf("robot arm cell, rig %s: %d frames, %d with dynamic voxels, %d with a confirmed track, %zu tracks,"
+              " farthest %.2f m from the arm\n",
+              rig_name.c_str(), r.frames, r.frames_with_dynamic_voxels, r.confirmed_frames, r.labels.size(),
+              r.farthest_track_m);
+  for (const auto& [id, counts] : r.labels) {
+    int total = 0, arm = 0;
+    for (const auto& [label, frames] : counts) total += frames, arm += label == classes::kRobotArm ? frames : 0;
+    std::printf("  track %lld: %d frames, robot arm in %d\n", static_cast<long long>(id), total, arm);
+  }
   return r;
 }
 
 void expect_arm_tracked(const ArmRun& r, int min_confirmed_frames) {
   EXPECT_GE(r.confirmed_frames, min_confirmed_frames);
   EXPECT_FALSE(r.labels.empty()) << "the arm is never tracked";
+  // A track on any part of the arm lies within half its reach (0.55 + 0.45 m links) of the
+  // centre of its box, 0.5 m, plus up to 0.3 m for a cluster's extent beyond the links (gripper,
+  // voxel quantisation): farther is a track on something else.
   EXPECT_LT(r.farthest_track_m, 0.8) << "a confirmed track away from the arm (clutter)";
   // The size/ratio classifier sees the arm's changing pose: tracks of ten frames or more must be
   // labelled robot arm in most of their frames (a strict majority), and so must all confirmed
@@ -81,9 +95,11 @@ void expect_arm_tracked(const ArmRun& r, int min_confirmed_frames) {
   EXPECT_GT(2 * arm_frames, all_frames) << "robot arm in " << arm_frames << " of " << all_frames << " frames";
 }
 
-// From a tripod: 151 frames; measured 121 with dynamic voxels and 3 confirmed tracks (40, 13 and 4
-// frames, labelled robot arm in 29, 10 and 2 of them; small object otherwise), at most 0.55 m from
-// the arm's centre.
+// From a tripod. Measured (the test prints it; the HoloLens 2 long-throw preset, after the
+// composition change): 151 frames, 121 with dynamic voxels, 57 with a confirmed track, 3 tracks
+// (40, 13 and 4 frames, labelled robot arm in 29, 10 and 2 of them; small object otherwise), at
+// most 0.45 m from the arm's centre. The bounds are regression bounds below those values: half
+// the frames with dynamic voxels, 30 confirmed frames.
 TEST(RobotArmCell, TheArmIsFoundAndCalledARobotArmFromATripod) {
   const ArmRun r = run_cell("static");
   EXPECT_GE(r.frames_with_dynamic_voxels, r.frames / 2);
@@ -91,7 +107,9 @@ TEST(RobotArmCell, TheArmIsFoundAndCalledARobotArmFromATripod) {
 }
 
 // Worn, walking around the cell with map updates on: the arm is seen from changing sides and
-// partly occluded; measured one track of 21 frames (robot arm), nothing on the clutter.
+// partly occluded. Measured (printed by the test): 31 frames with dynamic voxels, one track of 21
+// frames (robot arm in all), at most 0.29 m from the arm, nothing on the clutter; the bound of
+// 10 confirmed frames is a regression bound below that.
 TEST(RobotArmCell, WalkingAroundTheCellGivesNoTrackOnTheClutter) {
   const ArmRun r = run_cell("hmd");
   expect_arm_tracked(r, 10);

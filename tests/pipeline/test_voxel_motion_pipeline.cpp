@@ -104,7 +104,10 @@ TEST(VoxelMotionPipeline, AMovingBlockBecomesDynamicVoxelsAndTheWallDoesNot) {
     }
     dynamic_frames += out.dynamic_voxels.empty() ? 0 : 1;
   }
-  EXPECT_GE(dynamic_frames, 18u);
+  // The block is in view in every frame and moves 2 pixels (8 cm at 2 m) a frame into space the
+  // mapping frames saw free, and the differencer holds its voxels out of the map: every frame
+  // has dynamic voxels.
+  EXPECT_EQ(dynamic_frames, 20u);
   // The block's front face is at x = 2 m (z-depth 2 m along world +x), 1 m wide in y around the
   // image column it occupies: the track must sit on it.
   ASSERT_FALSE(p.last_frame().tracks.empty()) << "the block is tracked";

@@ -1,6 +1,8 @@
 // The main job (moth-demo's engine): deterministic, and tracking people in the simulated room
-// well enough to be worth looking at. Bounds are set below the measured values (static rig at
-// the default seed: MOTA 0.77, HOTA 0.40, mean error 0.09 m) so a regression trips them.
+// well enough to be worth looking at. The bounds are regression bounds, set below the values
+// measured at the default seed: the static row of `build/default/src/moth-demo` (no options) at
+// commit 023804f and again after the composition change gave HOTA 40.3, DetA 76.5, MOTA 77.0,
+// mean error 0.092 m over 264 pairs. A regression trips them; they are not a quality claim.
 #include <gtest/gtest.h>
 
 #include <moth/core/error.hpp>
