@@ -1,0 +1,76 @@
+#pragma once
+/// \file
+/// Shared helpers of the ground models: a total-least-squares plane fit and a small seeded RNG.
+/// Not a public header (see moth/segment/ground_estimator.hpp).
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+
+#include "moth/segment/ground_estimator.hpp"
+
+namespace moth::detail {
+
+/// Running sums for a least-squares plane: accumulate in double around a reference point so
+/// that clouds far from the origin keep their precision.
+class PlaneAccumulator {
+ public:
+  explicit PlaneAccumulator(const Eigen::Vector3f& reference = Eigen::Vector3f::Zero())
+      : ref_(reference.cast<double>()) {}
+  void add(const Eigen::Vector3f& p) {
+    const Eigen::Vector3d q = p.cast<double>() - ref_;
+    sum_ += q;
+    outer_ += q * q.transpose();
+    ++n_;
+  }
+  [[nodiscard]] std::size_t count() const noexcept { return n_; }
+  /// The plane minimising the sum of squared orthogonal distances (normal = eigenvector of the
+  /// smallest eigenvalue of the scatter matrix), oriented up; nullopt for fewer than 3 points
+  /// or a degenerate (collinear) set.
+  [[nodiscard]] std::optional<GroundPlane> fit() const {
+    if (n_ < 3) return std::nullopt;
+    const double n = static_cast<double>(n_);
+    const Eigen::Vector3d mean = sum_ / n;
+    const Eigen::Matrix3d cov = outer_ / n - mean * mean.transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    if (es.info() != Eigen::Success) return std::nullopt;
+    // Collinear points: the two smallest eigenvalues vanish and the normal is arbitrary.
+    if (!(es.eigenvalues()(1) > 1e-12 * std::max(1.0, es.eigenvalues()(2)))) return std::nullopt;
+    Eigen::Vector3d normal = es.eigenvectors().col(0).normalized();
+    if (normal.z() < 0.0) normal = -normal;
+    GroundPlane plane;
+    plane.normal = normal.cast<float>();
+    plane.offset = static_cast<float>(-normal.dot(mean + ref_));
+    return plane;
+  }
+
+ private:
+  Eigen::Vector3d ref_;
+  Eigen::Vector3d sum_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer_ = Eigen::Matrix3d::Zero();
+  std::size_t n_ = 0;
+};
+
+/// SplitMix64: a tiny seeded generator whose sequence is the same on every platform (the
+/// standard distributions are not), so RANSAC results are reproducible everywhere.
+class SplitMix64 {
+ public:
+  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
+  std::uint64_t next() {
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  /// Uniform in [0, n), n > 0 (multiply-shift; bias below 2^-32 for n < 2^32).
+  std::uint32_t below(std::uint32_t n) {
+    return static_cast<std::uint32_t>(((next() >> 32) * static_cast<std::uint64_t>(n)) >> 32);
+  }
+
+ private:
+  std::uint64_t state_;
+};
+
+}  // namespace moth::detail
