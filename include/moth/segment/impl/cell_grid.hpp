@@ -1,0 +1,281 @@
+#pragma once
+/// \file
+/// The grid behind moth's point clusterers (not a public header): points hashed into cubic cells
+/// of edge tolerance/√3, so that all points of one cell are within the tolerance of each other
+/// and a cell is one node of the connectivity graph; two cells are joined when some pair of
+/// their points is within the tolerance (early exit, skipped when already joined). Exact: the
+/// components equal those of the point graph "distance ≤ tolerance".
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "moth/core/error.hpp"
+#include "moth/segment/point_clusterer.hpp"
+
+namespace moth::detail {
+
+/// Disjoint sets with path halving and union by index (the smaller root wins: deterministic).
+class UnionFind {
+ public:
+  void reset(std::size_t n) {
+    parent_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) parent_[i] = static_cast<std::uint32_t>(i);
+  }
+  std::uint32_t find(std::uint32_t i) {
+    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
+    return i;
+  }
+  /// Joins the sets of a and b; false when they were already one.
+  bool unite(std::uint32_t a, std::uint32_t b) {
+    a = find(a), b = find(b);
+    if (a == b) return false;
+    if (b < a) std::swap(a, b);
+    parent_[b] = a;
+    return true;
+  }
+
+ private:
+  std::vector<std::uint32_t> parent_;
+};
+
+/// Cell coordinates are limited to ±2²⁰ so that three fit one 64-bit key.
+inline constexpr std::int64_t kMaxCellCoord = (std::int64_t{1} << 20) - 3;
+
+[[nodiscard]] inline std::uint64_t cell_key(std::int32_t x, std::int32_t y, std::int32_t z) {
+  constexpr std::uint64_t kBias = std::uint64_t{1} << 20;
+  return ((static_cast<std::uint64_t>(x) + kBias) << 42) |
+         ((static_cast<std::uint64_t>(y) + kBias) << 21) | (static_cast<std::uint64_t>(z) + kBias);
+}
+
+/// Open-addressing hash map from cell key to cell id (linear probing, power-of-two capacity).
+class CellTable {
+ public:
+  void reset(std::size_t expected) {
+    std::size_t cap = 16;
+    while (cap < 2 * expected) cap <<= 1;
+    keys_.assign(cap, kEmpty);
+    ids_.assign(cap, -1);
+    mask_ = cap - 1;
+  }
+  /// The id of `key`, inserting `next` when absent; `inserted` tells which.
+  std::int32_t get_or_insert(std::uint64_t key, std::int32_t next, bool& inserted) {
+    std::size_t h = slot(key);
+    while (keys_[h] != kEmpty) {
+      if (keys_[h] == key) return inserted = false, ids_[h];
+      h = (h + 1) & mask_;
+    }
+    keys_[h] = key;
+    ids_[h] = next;
+    inserted = true;
+    return next;
+  }
+  [[nodiscard]] std::int32_t find(std::uint64_t key) const {
+    std::size_t h = slot(key);
+    while (keys_[h] != kEmpty) {
+      if (keys_[h] == key) return ids_[h];
+      h = (h + 1) & mask_;
+    }
+    return -1;
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  [[nodiscard]] std::size_t slot(std::uint64_t key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask_;
+  }
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::int32_t> ids_;
+  std::size_t mask_ = 0;
+};
+
+/// The points of one tolerance, bucketed by cell. Cells get global ids `base + local id` so that
+/// several grids (the adaptive clusterer's slices) share one `UnionFind`.
+class CellGrid {
+ public:
+  /// Buckets `members` (indices into `pts`) at `tolerance` (m, > 0).
+  void build(const std::vector<Eigen::Vector3f>& pts, std::span<const std::uint32_t> members,
+             float tolerance, std::uint32_t base) {
+    tol2_ = tolerance * tolerance;
+    // A hair under tolerance/√3 keeps "same cell ⇒ within tolerance" true after rounding.
+    inv_cell_ = 1.0f / (tolerance * 0.57732f);
+    base_ = base;
+    table_.reset(members.size());
+    coords_.clear();
+    std::vector<std::int32_t> cell_of(members.size());
+    std::vector<std::uint32_t> counts;
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      const Eigen::Vector3i c = coord(pts[members[k]]);
+      bool inserted = false;
+      const std::int32_t id = table_.get_or_insert(
+          cell_key(c.x(), c.y(), c.z()), static_cast<std::int32_t>(coords_.size()), inserted);
+      if (inserted) coords_.push_back(c), counts.push_back(0);
+      cell_of[k] = id;
+      ++counts[static_cast<std::size_t>(id)];
+    }
+    start_.assign(coords_.size() + 1, 0);
+    for (std::size_t c = 0; c < coords_.size(); ++c) start_[c + 1] = start_[c] + counts[c];
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    sorted_.resize(members.size());
+    ids_.resize(members.size());
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      const std::uint32_t at = fill[static_cast<std::size_t>(cell_of[k])]++;
+      sorted_[at] = pts[members[k]];
+      ids_[at] = members[k];
+    }
+    cell_of_member_ = std::move(cell_of);
+  }
+
+  [[nodiscard]] std::size_t cells() const noexcept { return coords_.size(); }
+  [[nodiscard]] std::uint32_t base() const noexcept { return base_; }
+  /// Global cell id of the k-th member passed to `build`.
+  [[nodiscard]] std::uint32_t member_cell(std::size_t k) const {
+    return base_ + static_cast<std::uint32_t>(cell_of_member_[k]);
+  }
+
+  /// Joins the cells of this grid that hold a pair of points within the tolerance.
+  void connect(UnionFind& uf) const {
+    const auto& offs = half_offsets();
+    for (std::size_t a = 0; a < coords_.size(); ++a) {
+      const Eigen::Vector3i& ca = coords_[a];
+      for (const Eigen::Vector3i& o : offs) {
+        const Eigen::Vector3i cb = ca + o;
+        const std::int32_t b = table_.find(cell_key(cb.x(), cb.y(), cb.z()));
+        if (b < 0) continue;
+        const std::uint32_t ga = base_ + static_cast<std::uint32_t>(a);
+        const std::uint32_t gb = base_ + static_cast<std::uint32_t>(b);
+        if (uf.find(ga) == uf.find(gb)) continue;
+        if (any_pair(a, static_cast<std::size_t>(b))) uf.unite(ga, gb);
+      }
+    }
+  }
+
+  /// Joins global cell `cell_of_p` with every cell of this grid holding a point within this
+  /// grid's tolerance of `p`.
+  void connect_point(const Eigen::Vector3f& p, std::uint32_t cell_of_p, UnionFind& uf) const {
+    if (coords_.empty()) return;
+    const Eigen::Vector3i c = coord(p);
+    for (int dx = -2; dx <= 2; ++dx) {
+      for (int dy = -2; dy <= 2; ++dy) {
+        for (int dz = -2; dz <= 2; ++dz) {
+          const std::int32_t b = table_.find(cell_key(c.x() + dx, c.y() + dy, c.z() + dz));
+          if (b < 0) continue;
+          const std::uint32_t gb = base_ + static_cast<std::uint32_t>(b);
+          if (uf.find(gb) == uf.find(cell_of_p)) continue;
+          for (std::uint32_t j = start_[static_cast<std::size_t>(b)];
+               j < start_[static_cast<std::size_t>(b) + 1]; ++j) {
+            if ((sorted_[j] - p).squaredNorm() <= tol2_) {
+              uf.unite(gb, cell_of_p);
+              break;
+            }
+          }
+        }
+      }
+    }
+  }
+
+  /// Cell coordinates of `p`; throws `InvalidArgument` when outside the ±2²⁰-cell key range.
+  [[nodiscard]] Eigen::Vector3i coord(const Eigen::Vector3f& p) const {
+    const Eigen::Vector3f q = p * inv_cell_;
+    for (int d = 0; d < 3; ++d) {
+      if (!(std::abs(q[d]) < static_cast<float>(kMaxCellCoord))) {
+        raise_invalid("point clustering: coordinate ", p[d],
+                      " m is more than 2^20 cells (tolerance/sqrt(3)) ",
+                      "from the origin; move the cloud nearer the origin or raise the tolerance");
+      }
+    }
+    return {static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())),
+            static_cast<int>(std::floor(q.z()))};
+  }
+
+ private:
+  [[nodiscard]] bool any_pair(std::size_t a, std::size_t b) const {
+    for (std::uint32_t i = start_[a]; i < start_[a + 1]; ++i) {
+      for (std::uint32_t j = start_[b]; j < start_[b + 1]; ++j) {
+        if ((sorted_[i] - sorted_[j]).squaredNorm() <= tol2_) return true;
+      }
+    }
+    return false;
+  }
+  /// Offsets in [−2, 2]³ lexicographically after 0: every neighbour cell once per pair. Cells two
+  /// apart on all three axes are still reachable: their nearest corners are one cell edge·√3 <
+  /// tolerance apart.
+  static const std::vector<Eigen::Vector3i>& half_offsets() {
+    static const std::vector<Eigen::Vector3i> offs = [] {
+      std::vector<Eigen::Vector3i> v;
+      for (int dx = -2; dx <= 2; ++dx)
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dz = -2; dz <= 2; ++dz)
+            if (dx > 0 || (dx == 0 && (dy > 0 || (dy == 0 && dz > 0)))) v.emplace_back(dx, dy, dz);
+      return v;
+    }();
+    return offs;
+  }
+
+  float tol2_ = 0.0f;
+  float inv_cell_ = 1.0f;
+  std::uint32_t base_ = 0;
+  CellTable table_;
+  std::vector<Eigen::Vector3i> coords_;
+  std::vector<std::uint32_t> start_;
+  std::vector<Eigen::Vector3f> sorted_;
+  std::vector<std::uint32_t> ids_;
+  std::vector<std::int32_t> cell_of_member_;
+};
+
+/// Gathers the finite, unmasked points of `cloud` (ascending original index) into `pts`/`index`
+/// and counts the rest into `out`.
+template <class C>
+void gather_points(const C& cloud, std::span<const std::uint8_t> skip,
+                   std::vector<Eigen::Vector3f>& pts, std::vector<std::uint32_t>& index,
+                   PointClusters& out) {
+  const std::size_t n = traits::size(cloud);
+  pts.clear();
+  index.clear();
+  pts.reserve(n);
+  index.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!skip.empty() && skip[i]) {
+      ++out.masked_points;
+      continue;
+    }
+    const Eigen::Vector3f p = traits::point(cloud, i);
+    if (!p.allFinite()) {
+      ++out.invalid_points;
+      continue;
+    }
+    pts.push_back(p);
+    index.push_back(static_cast<std::uint32_t>(i));
+  }
+}
+
+/// Turns the components of the points' cells into clusters of original indices: ordered by
+/// smallest index, sizes outside [min_points, max_points] dropped (counted in `out`). Points with
+/// `cell[k] == kNoCell` are not clustered.
+inline constexpr std::uint32_t kNoCell = ~std::uint32_t{0};
+inline void emit_clusters(std::span<const std::uint32_t> cell, std::span<const std::uint32_t> index,
+                          UnionFind& uf, std::size_t total_cells, std::size_t min_points,
+                          std::size_t max_points, PointClusters& out) {
+  std::vector<std::int32_t> cluster_of_root(total_cells, -1);
+  std::vector<PointIndices> clusters;
+  for (std::size_t k = 0; k < cell.size(); ++k) {
+    if (cell[k] == kNoCell) continue;
+    const std::uint32_t root = uf.find(cell[k]);
+    std::int32_t& id = cluster_of_root[root];
+    if (id < 0) id = static_cast<std::int32_t>(clusters.size()), clusters.emplace_back();
+    clusters[static_cast<std::size_t>(id)].push_back(index[k]);
+  }
+  out.clusters.reserve(clusters.size());
+  for (PointIndices& c : clusters) {
+    if (c.size() < min_points || c.size() > max_points) {
+      out.dropped_points += c.size();
+      continue;
+    }
+    out.clusters.push_back(std::move(c));
+  }
+}
+
+}  // namespace moth::detail
