@@ -8,8 +8,10 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -56,7 +58,8 @@ class CellTable {
  public:
   void reset(std::size_t expected) {
     std::size_t cap = 16;
-    while (cap < 2 * expected) cap <<= 1;
+    shift_ = 60;
+    while (cap < 2 * expected) cap <<= 1, --shift_;
     keys_.assign(cap, kEmpty);
     ids_.assign(cap, -1);
     mask_ = cap - 1;
@@ -85,11 +88,14 @@ class CellTable {
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
   [[nodiscard]] std::size_t slot(std::uint64_t key) const {
-    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask_;
+    // Fibonacci hashing: the product's top bits depend on every bit of the key (the low bits
+    // would ignore x, which sits in the key's top bits).
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
   }
   std::vector<std::uint64_t> keys_;
   std::vector<std::int32_t> ids_;
   std::size_t mask_ = 0;
+  int shift_ = 60;
 };
 
 /// The points of one tolerance, bucketed by cell. Cells get global ids `base + local id` so that
@@ -121,12 +127,51 @@ class CellGrid {
     std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
     sorted_.resize(members.size());
     ids_.resize(members.size());
+    lo_.assign(coords_.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
+    hi_.assign(coords_.size(), Eigen::Vector3f::Constant(-std::numeric_limits<float>::infinity()));
     for (std::size_t k = 0; k < members.size(); ++k) {
-      const std::uint32_t at = fill[static_cast<std::size_t>(cell_of[k])]++;
-      sorted_[at] = pts[members[k]];
+      const auto c = static_cast<std::size_t>(cell_of[k]);
+      const std::uint32_t at = fill[c]++;
+      const Eigen::Vector3f& p = pts[members[k]];
+      sorted_[at] = p;
       ids_[at] = members[k];
+      lo_[c] = lo_[c].cwiseMin(p);
+      hi_[c] = hi_[c].cwiseMax(p);
     }
     cell_of_member_ = std::move(cell_of);
+    // Columns: the cells sharing (x, y), sorted by z, so that neighbour search costs one hash
+    // lookup per neighbouring column instead of one per neighbouring cell.
+    columns_.reset(coords_.size());
+    std::vector<std::int32_t> column_of(coords_.size());
+    std::vector<std::uint32_t> column_count;
+    for (std::size_t c = 0; c < coords_.size(); ++c) {
+      bool inserted = false;
+      const std::int32_t id =
+          columns_.get_or_insert(cell_key(coords_[c].x(), coords_[c].y(), 0),
+                                 static_cast<std::int32_t>(column_count.size()), inserted);
+      if (inserted) column_count.push_back(0);
+      column_of[c] = id;
+      ++column_count[static_cast<std::size_t>(id)];
+    }
+    column_start_.assign(column_count.size() + 1, 0);
+    for (std::size_t k = 0; k < column_count.size(); ++k)
+      column_start_[k + 1] = column_start_[k] + column_count[k];
+    column_cells_.resize(coords_.size());
+    std::vector<std::uint32_t> cfill(column_start_.begin(), column_start_.end() - 1);
+    for (std::size_t c = 0; c < coords_.size(); ++c) {
+      column_cells_[cfill[static_cast<std::size_t>(column_of[c])]++] =
+          static_cast<std::uint32_t>(c);
+    }
+    for (std::size_t k = 0; k + 1 < column_start_.size(); ++k) {
+      std::sort(
+          column_cells_.begin() + column_start_[k], column_cells_.begin() + column_start_[k + 1],
+          [this](std::uint32_t a, std::uint32_t b) { return coords_[a].z() < coords_[b].z(); });
+    }
+    column_xy_.resize(column_count.size());
+    for (std::size_t k = 0; k < column_count.size(); ++k) {
+      const Eigen::Vector3i& c = coords_[column_cells_[column_start_[k]]];
+      column_xy_[k] = {c.x(), c.y()};
+    }
   }
 
   [[nodiscard]] std::size_t cells() const noexcept { return coords_.size(); }
@@ -136,19 +181,26 @@ class CellGrid {
     return base_ + static_cast<std::uint32_t>(cell_of_member_[k]);
   }
 
-  /// Joins the cells of this grid that hold a pair of points within the tolerance.
+  /// Joins the cells of this grid that hold a pair of points within the tolerance: for each
+  /// column and each of its 13 neighbour columns in [−2, 2]² (half of them, itself included),
+  /// the two z-sorted cell lists are walked with a window of ±2 cells. Offsets within one cell
+  /// on every axis go first: they join most cells, and the farther ones are then mostly skipped
+  /// because both cells already share a root.
   void connect(UnionFind& uf) const {
-    const auto& offs = half_offsets();
-    for (std::size_t a = 0; a < coords_.size(); ++a) {
-      const Eigen::Vector3i& ca = coords_[a];
-      for (const Eigen::Vector3i& o : offs) {
-        const Eigen::Vector3i cb = ca + o;
-        const std::int32_t b = table_.find(cell_key(cb.x(), cb.y(), cb.z()));
-        if (b < 0) continue;
-        const std::uint32_t ga = base_ + static_cast<std::uint32_t>(a);
-        const std::uint32_t gb = base_ + static_cast<std::uint32_t>(b);
-        if (uf.find(ga) == uf.find(gb)) continue;
-        if (any_pair(a, static_cast<std::size_t>(b))) uf.unite(ga, gb);
+    for (const bool near : {true, false}) {
+      for (std::size_t ca = 0; ca < column_xy_.size(); ++ca) {
+        for (int dx = 0; dx <= 2; ++dx) {
+          for (int dy = -2; dy <= 2; ++dy) {
+            if (dx == 0 && dy < 0) continue;
+            const bool same = dx == 0 && dy == 0;
+            const bool near_column = dx <= 1 && dy >= -1 && dy <= 1;
+            const std::int32_t cb =
+                same ? static_cast<std::int32_t>(ca)
+                     : columns_.find(cell_key(column_xy_[ca][0] + dx, column_xy_[ca][1] + dy, 0));
+            if (cb < 0) continue;
+            join_columns(ca, static_cast<std::size_t>(cb), same, near, near_column, uf);
+          }
+        }
       }
     }
   }
@@ -160,13 +212,17 @@ class CellGrid {
     const Eigen::Vector3i c = coord(p);
     for (int dx = -2; dx <= 2; ++dx) {
       for (int dy = -2; dy <= 2; ++dy) {
-        for (int dz = -2; dz <= 2; ++dz) {
-          const std::int32_t b = table_.find(cell_key(c.x() + dx, c.y() + dy, c.z() + dz));
-          if (b < 0) continue;
-          const std::uint32_t gb = base_ + static_cast<std::uint32_t>(b);
+        const std::int32_t col = columns_.find(cell_key(c.x() + dx, c.y() + dy, 0));
+        if (col < 0) continue;
+        for (std::uint32_t k = column_start_[static_cast<std::size_t>(col)];
+             k < column_start_[static_cast<std::size_t>(col) + 1]; ++k) {
+          const std::uint32_t b = column_cells_[k];
+          const int dz = coords_[b].z() - c.z();
+          if (dz < -2) continue;
+          if (dz > 2) break;
+          const std::uint32_t gb = base_ + b;
           if (uf.find(gb) == uf.find(cell_of_p)) continue;
-          for (std::uint32_t j = start_[static_cast<std::size_t>(b)];
-               j < start_[static_cast<std::size_t>(b) + 1]; ++j) {
+          for (std::uint32_t j = start_[b]; j < start_[b + 1]; ++j) {
             if ((sorted_[j] - p).squaredNorm() <= tol2_) {
               uf.unite(gb, cell_of_p);
               break;
@@ -192,34 +248,66 @@ class CellGrid {
   }
 
  private:
+  /// Joins the cells of columns ca and cb (cb after ca in the half-neighbourhood; `same` when
+  /// they are one column, then only pairs with b above a) whose z differs by at most 2; in the
+  /// `near` pass only offsets within one cell on every axis.
+  void join_columns(std::size_t ca, std::size_t cb, bool same, bool near, bool near_column,
+                    UnionFind& uf) const {
+    std::uint32_t lo = column_start_[cb];
+    const std::uint32_t end_b = column_start_[cb + 1];
+    for (std::uint32_t ka = column_start_[ca]; ka < column_start_[ca + 1]; ++ka) {
+      const std::uint32_t a = column_cells_[ka];
+      const int za = coords_[a].z();
+      while (lo < end_b && coords_[column_cells_[lo]].z() < za - 2) ++lo;
+      const std::uint32_t ga = base_ + a;
+      for (std::uint32_t kb = lo; kb < end_b; ++kb) {
+        const std::uint32_t b = column_cells_[kb];
+        const int dz = coords_[b].z() - za;
+        if (dz > 2) break;
+        if (same && dz <= 0) continue;
+        const bool near_offset = near_column && dz >= -1 && dz <= 1;
+        if (near_offset != near) continue;
+        const std::uint32_t gb = base_ + b;
+        if (uf.find(ga) == uf.find(gb)) continue;
+        if (any_pair(a, b)) uf.unite(ga, gb);
+      }
+    }
+  }
+
+  /// Squared distance between the boxes of cells a and b (0 when they overlap).
+  [[nodiscard]] float box_gap2(std::size_t a, std::size_t b) const {
+    const Eigen::Vector3f gap =
+        (lo_[b] - hi_[a]).cwiseMax(lo_[a] - hi_[b]).cwiseMax(Eigen::Vector3f::Zero());
+    return gap.squaredNorm();
+  }
+  /// True when some point of cell a is within the tolerance of some point of cell b. The cells'
+  /// point boxes decide most pairs without touching a point: too far apart, or so close that
+  /// every pair qualifies.
   [[nodiscard]] bool any_pair(std::size_t a, std::size_t b) const {
+    if (box_gap2(a, b) > tol2_) return false;
+    const Eigen::Vector3f span = hi_[a].cwiseMax(hi_[b]) - lo_[a].cwiseMin(lo_[b]);
+    if (span.squaredNorm() <= tol2_) return true;
+    if (start_[a + 1] - start_[a] > start_[b + 1] - start_[b]) std::swap(a, b);
     for (std::uint32_t i = start_[a]; i < start_[a + 1]; ++i) {
+      const Eigen::Vector3f& p = sorted_[i];
+      // Points of a farther than the tolerance from b's box cannot pair with any of b's points.
+      if ((lo_[b] - p).cwiseMax(p - hi_[b]).cwiseMax(Eigen::Vector3f::Zero()).squaredNorm() > tol2_)
+        continue;
       for (std::uint32_t j = start_[b]; j < start_[b + 1]; ++j) {
-        if ((sorted_[i] - sorted_[j]).squaredNorm() <= tol2_) return true;
+        if ((p - sorted_[j]).squaredNorm() <= tol2_) return true;
       }
     }
     return false;
   }
-  /// Offsets in [−2, 2]³ lexicographically after 0: every neighbour cell once per pair. Cells two
-  /// apart on all three axes are still reachable: their nearest corners are one cell edge·√3 <
-  /// tolerance apart.
-  static const std::vector<Eigen::Vector3i>& half_offsets() {
-    static const std::vector<Eigen::Vector3i> offs = [] {
-      std::vector<Eigen::Vector3i> v;
-      for (int dx = -2; dx <= 2; ++dx)
-        for (int dy = -2; dy <= 2; ++dy)
-          for (int dz = -2; dz <= 2; ++dz)
-            if (dx > 0 || (dx == 0 && (dy > 0 || (dy == 0 && dz > 0)))) v.emplace_back(dx, dy, dz);
-      return v;
-    }();
-    return offs;
-  }
-
   float tol2_ = 0.0f;
   float inv_cell_ = 1.0f;
   std::uint32_t base_ = 0;
-  CellTable table_;
+  CellTable table_;                                         // cell key → cell id
+  CellTable columns_;                                       // (x, y) key → column id
+  std::vector<std::uint32_t> column_start_, column_cells_;  // cells of each column, by z
+  std::vector<std::array<std::int32_t, 2>> column_xy_;
   std::vector<Eigen::Vector3i> coords_;
+  std::vector<Eigen::Vector3f> lo_, hi_;  // per cell: box of its points
   std::vector<std::uint32_t> start_;
   std::vector<Eigen::Vector3f> sorted_;
   std::vector<std::uint32_t> ids_;
