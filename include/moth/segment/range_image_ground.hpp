@@ -179,8 +179,9 @@ struct RangeImageGroundParams {
 ///    smoothed with the Savitzky–Golay window (−3, 12, 17, 12, −3)/35 where five values exist;
 /// 2. a pixel is ground when its smoothed α ≤ `max_slope` and, once the column has a ground
 ///    pixel, its height is within `max_step` + tan(`max_slope`)·Δρ of the last one;
-/// then a plane is fitted to the ground and ground beyond `plane_gate` of it is dropped (three
-/// trimmed refits). Points that lost their pixel to a nearer point share its label when within
+/// then a plane is fitted to the ground, refitted on the ground within `plane_gate` of it, and
+/// ground beyond `plane_gate` of the refit is dropped; the plane reported is fitted to what
+/// remains. Points that lost their pixel to a nearer point share its label when within
 /// `max_step` of its height. Non-finite points are counted in `invalid_points`; points on the
 /// sensor's z axis cannot be projected and are not ground. An empty cloud gives an empty mask.
 class RangeImageGround {
@@ -240,6 +241,7 @@ GroundSegmentation RangeImageGround::estimate(const C& cloud, const RangeImage& 
   const float tan_slope = std::tan(params_.max_slope);
   const float baseline2 = params_.min_baseline * params_.min_baseline;
   std::vector<std::int32_t> col_pts;
+  std::vector<std::uint32_t> column_ground;  // ground after the column pass
   std::vector<float> rho, alpha, smooth;
   col_pts.reserve(static_cast<std::size_t>(image.rows));
   for (int c = 0; c < image.cols; ++c) {
@@ -297,35 +299,31 @@ GroundSegmentation RangeImageGround::estimate(const C& cloud, const RangeImage& 
         continue;
       }
       out.is_ground[static_cast<std::size_t>(col_pts[k])] = 1;
+      column_ground.push_back(static_cast<std::uint32_t>(col_pts[k]));
       have = true;
       last_z = z;
       last_rho = rho[k];
     }
   }
-  // Flat tops pass the slope test; a plane through the ground, refitted on its own inliers,
-  // removes them. Each refit starts from the column-pass labels, so an early bad fit cannot
-  // erase ground for good.
-  const std::vector<std::uint8_t> column_ground = out.is_ground;
-  std::optional<GroundPlane> plane;
-  for (int pass = 0; pass < 4; ++pass) {
+  // Flat tops pass the slope test; a plane through the column-pass ground, refitted once on
+  // its points within the gate, removes them. The plane reported is fitted to the final ground.
+  const auto fit_gated = [&](const std::optional<GroundPlane>& gate) {
     detail::PlaneAccumulator acc;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (column_ground[i] &&
-          (!plane || std::abs(plane->signed_distance(pts[i])) <= params_.plane_gate)) {
-        acc.add(pts[i]);
-      }
+    for (const std::uint32_t i : column_ground) {
+      if (!gate || std::abs(gate->signed_distance(pts[i])) <= params_.plane_gate) acc.add(pts[i]);
     }
-    const auto fit = acc.fit();
-    if (!fit) break;
-    plane = fit;
-    if (!std::isfinite(params_.plane_gate)) break;
-  }
+    return acc.fit();
+  };
+  std::optional<GroundPlane> plane = fit_gated(std::nullopt);
   if (plane && std::isfinite(params_.plane_gate)) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (out.is_ground[i] && !(std::abs(plane->signed_distance(pts[i])) <= params_.plane_gate))
-        out.is_ground[i] = 0;
+    if (const auto refit = fit_gated(plane)) plane = refit;
+    for (const std::uint32_t i : column_ground) {
+      if (!(std::abs(plane->signed_distance(pts[i])) <= params_.plane_gate)) out.is_ground[i] = 0;
     }
+    std::erase_if(column_ground, [&](std::uint32_t i) { return out.is_ground[i] == 0; });
+    plane = fit_gated(std::nullopt);
   }
+  out.plane = plane;
   if (!image.point_pixel.empty()) {
     for (std::size_t i = 0; i < n; ++i) {
       const std::int32_t px = image.point_pixel[i];
@@ -339,13 +337,7 @@ GroundSegmentation RangeImageGround::estimate(const C& cloud, const RangeImage& 
     }
   }
   for (std::size_t i = 0; i < n; ++i) out.ground_points += out.is_ground[i];
-  if (out.ground_points >= 3) {
-    detail::PlaneAccumulator acc;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (out.is_ground[i]) acc.add(pts[i]);
-    }
-    out.plane = acc.fit();
-  }
+  if (out.ground_points < 3) out.plane.reset();
   return out;
 }
 

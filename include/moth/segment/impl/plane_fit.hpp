@@ -20,9 +20,9 @@ class PlaneAccumulator {
   explicit PlaneAccumulator(const Eigen::Vector3f& reference = Eigen::Vector3f::Zero())
       : ref_(reference.cast<double>()) {}
   void add(const Eigen::Vector3f& p) {
-    const Eigen::Vector3d q = p.cast<double>() - ref_;
-    sum_ += q;
-    outer_ += q * q.transpose();
+    const double x = p.x() - ref_.x(), y = p.y() - ref_.y(), z = p.z() - ref_.z();
+    sx_ += x, sy_ += y, sz_ += z;
+    sxx_ += x * x, sxy_ += x * y, sxz_ += x * z, syy_ += y * y, syz_ += y * z, szz_ += z * z;
     ++n_;
   }
   [[nodiscard]] std::size_t count() const noexcept { return n_; }
@@ -32,8 +32,10 @@ class PlaneAccumulator {
   [[nodiscard]] std::optional<GroundPlane> fit() const {
     if (n_ < 3) return std::nullopt;
     const double n = static_cast<double>(n_);
-    const Eigen::Vector3d mean = sum_ / n;
-    const Eigen::Matrix3d cov = outer_ / n - mean * mean.transpose();
+    const Eigen::Vector3d mean = Eigen::Vector3d(sx_, sy_, sz_) / n;
+    Eigen::Matrix3d outer;
+    outer << sxx_, sxy_, sxz_, sxy_, syy_, syz_, sxz_, syz_, szz_;
+    const Eigen::Matrix3d cov = outer / n - mean * mean.transpose();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
     if (es.info() != Eigen::Success) return std::nullopt;
     // Collinear points: the two smallest eigenvalues vanish and the normal is arbitrary.
@@ -48,8 +50,8 @@ class PlaneAccumulator {
 
  private:
   Eigen::Vector3d ref_;
-  Eigen::Vector3d sum_ = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d outer_ = Eigen::Matrix3d::Zero();
+  double sx_ = 0, sy_ = 0, sz_ = 0;                                   // first moments
+  double sxx_ = 0, sxy_ = 0, sxz_ = 0, syy_ = 0, syz_ = 0, szz_ = 0;  // second moments
   std::size_t n_ = 0;
 };
 
