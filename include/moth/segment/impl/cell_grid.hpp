@@ -53,6 +53,11 @@ inline constexpr std::int64_t kMaxCellCoord = (std::int64_t{1} << 20) - 3;
          ((static_cast<std::uint64_t>(y) + kBias) << 21) | (static_cast<std::uint64_t>(z) + kBias);
 }
 
+/// Key of the column (x, y): y in the low bits, which `CellTable` keeps in order.
+[[nodiscard]] inline std::uint64_t column_key(std::int32_t x, std::int32_t y) {
+  return cell_key(0, x, y);
+}
+
 /// Open-addressing hash map from cell key to cell id (linear probing, power-of-two capacity).
 class CellTable {
  public:
@@ -88,9 +93,11 @@ class CellTable {
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
   [[nodiscard]] std::size_t slot(std::uint64_t key) const {
-    // Fibonacci hashing: the product's top bits depend on every bit of the key (the low bits
-    // would ignore x, which sits in the key's top bits).
-    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+    // Fibonacci hashing of the high coordinates (top bits of the product: they depend on every
+    // bit), plus the lowest coordinate unhashed: keys differing only there land in neighbouring
+    // slots, so the lookups of neighbouring cells or columns share cache lines.
+    const std::uint64_t high = key >> 21, low = key & ((std::uint64_t{1} << 21) - 1);
+    return static_cast<std::size_t>(((high * 0x9E3779B97F4A7C15ull) >> shift_) + low) & mask_;
   }
   std::vector<std::uint64_t> keys_;
   std::vector<std::int32_t> ids_;
@@ -102,76 +109,84 @@ class CellTable {
 /// several grids (the adaptive clusterer's slices) share one `UnionFind`.
 class CellGrid {
  public:
-  /// Buckets `members` (indices into `pts`) at `tolerance` (m, > 0).
+  /// Buckets `members` (indices into `pts`) at `tolerance` (m, > 0). Cells are numbered column
+  /// by column ((x, y) groups), by z within a column, so that neighbour walks read memory in
+  /// order.
   void build(const std::vector<Eigen::Vector3f>& pts, std::span<const std::uint32_t> members,
              float tolerance, std::uint32_t base) {
     tol2_ = tolerance * tolerance;
     // A hair under tolerance/√3 keeps "same cell ⇒ within tolerance" true after rounding.
     inv_cell_ = 1.0f / (tolerance * 0.57732f);
     base_ = base;
+    // 1. Provisional cell ids in order of first appearance.
     table_.reset(members.size());
-    coords_.clear();
+    std::vector<Eigen::Vector3i> first_coords;
     std::vector<std::int32_t> cell_of(members.size());
-    std::vector<std::uint32_t> counts;
     for (std::size_t k = 0; k < members.size(); ++k) {
       const Eigen::Vector3i c = coord(pts[members[k]]);
       bool inserted = false;
-      const std::int32_t id = table_.get_or_insert(
-          cell_key(c.x(), c.y(), c.z()), static_cast<std::int32_t>(coords_.size()), inserted);
-      if (inserted) coords_.push_back(c), counts.push_back(0);
-      cell_of[k] = id;
-      ++counts[static_cast<std::size_t>(id)];
+      cell_of[k] = table_.get_or_insert(cell_key(c.x(), c.y(), c.z()),
+                                        static_cast<std::int32_t>(first_coords.size()), inserted);
+      if (inserted) first_coords.push_back(c);
     }
-    start_.assign(coords_.size() + 1, 0);
-    for (std::size_t c = 0; c < coords_.size(); ++c) start_[c + 1] = start_[c] + counts[c];
+    const std::size_t n_cells = first_coords.size();
+    // 2. Columns, and the final cell order: by column, then z.
+    columns_.reset(n_cells);
+    std::vector<std::int32_t> column_of(n_cells);
+    std::vector<std::uint32_t> column_count;
+    for (std::size_t c = 0; c < n_cells; ++c) {
+      bool inserted = false;
+      column_of[c] =
+          columns_.get_or_insert(column_key(first_coords[c].x(), first_coords[c].y()),
+                                 static_cast<std::int32_t>(column_count.size()), inserted);
+      if (inserted) column_count.push_back(0);
+      ++column_count[static_cast<std::size_t>(column_of[c])];
+    }
+    column_start_.assign(column_count.size() + 1, 0);
+    for (std::size_t k = 0; k < column_count.size(); ++k) {
+      column_start_[k + 1] = column_start_[k] + column_count[k];
+    }
+    std::vector<std::uint32_t> order(n_cells);  // final id → provisional id
+    std::vector<std::uint32_t> cfill(column_start_.begin(), column_start_.end() - 1);
+    for (std::size_t c = 0; c < n_cells; ++c) {
+      order[cfill[static_cast<std::size_t>(column_of[c])]++] = static_cast<std::uint32_t>(c);
+    }
+    for (std::size_t k = 0; k + 1 < column_start_.size(); ++k) {
+      std::sort(order.begin() + column_start_[k], order.begin() + column_start_[k + 1],
+                [&](std::uint32_t a, std::uint32_t b) {
+                  return first_coords[a].z() < first_coords[b].z();
+                });
+    }
+    std::vector<std::uint32_t> rank(n_cells);  // provisional id → final id
+    coords_.resize(n_cells);
+    for (std::size_t c = 0; c < n_cells; ++c) {
+      rank[order[c]] = static_cast<std::uint32_t>(c);
+      coords_[c] = first_coords[order[c]];
+    }
+    column_xy_.resize(column_count.size());
+    for (std::size_t k = 0; k < column_count.size(); ++k) {
+      column_xy_[k] = {coords_[column_start_[k]].x(), coords_[column_start_[k]].y()};
+    }
+    // 3. Points bucketed by final cell id, with each cell's box.
+    std::vector<std::uint32_t> counts(n_cells, 0);
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      cell_of[k] = static_cast<std::int32_t>(rank[static_cast<std::size_t>(cell_of[k])]);
+      ++counts[static_cast<std::size_t>(cell_of[k])];
+    }
+    start_.assign(n_cells + 1, 0);
+    for (std::size_t c = 0; c < n_cells; ++c) start_[c + 1] = start_[c] + counts[c];
     std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
     sorted_.resize(members.size());
-    ids_.resize(members.size());
-    lo_.assign(coords_.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
-    hi_.assign(coords_.size(), Eigen::Vector3f::Constant(-std::numeric_limits<float>::infinity()));
+    lo_.assign(n_cells, Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
+    hi_.assign(n_cells, Eigen::Vector3f::Constant(-std::numeric_limits<float>::infinity()));
     for (std::size_t k = 0; k < members.size(); ++k) {
       const auto c = static_cast<std::size_t>(cell_of[k]);
-      const std::uint32_t at = fill[c]++;
       const Eigen::Vector3f& p = pts[members[k]];
-      sorted_[at] = p;
-      ids_[at] = members[k];
+      sorted_[fill[c]++] = p;
       lo_[c] = lo_[c].cwiseMin(p);
       hi_[c] = hi_[c].cwiseMax(p);
     }
     cell_of_member_ = std::move(cell_of);
-    // Columns: the cells sharing (x, y), sorted by z, so that neighbour search costs one hash
-    // lookup per neighbouring column instead of one per neighbouring cell.
-    columns_.reset(coords_.size());
-    std::vector<std::int32_t> column_of(coords_.size());
-    std::vector<std::uint32_t> column_count;
-    for (std::size_t c = 0; c < coords_.size(); ++c) {
-      bool inserted = false;
-      const std::int32_t id =
-          columns_.get_or_insert(cell_key(coords_[c].x(), coords_[c].y(), 0),
-                                 static_cast<std::int32_t>(column_count.size()), inserted);
-      if (inserted) column_count.push_back(0);
-      column_of[c] = id;
-      ++column_count[static_cast<std::size_t>(id)];
-    }
-    column_start_.assign(column_count.size() + 1, 0);
-    for (std::size_t k = 0; k < column_count.size(); ++k)
-      column_start_[k + 1] = column_start_[k] + column_count[k];
-    column_cells_.resize(coords_.size());
-    std::vector<std::uint32_t> cfill(column_start_.begin(), column_start_.end() - 1);
-    for (std::size_t c = 0; c < coords_.size(); ++c) {
-      column_cells_[cfill[static_cast<std::size_t>(column_of[c])]++] =
-          static_cast<std::uint32_t>(c);
-    }
-    for (std::size_t k = 0; k + 1 < column_start_.size(); ++k) {
-      std::sort(
-          column_cells_.begin() + column_start_[k], column_cells_.begin() + column_start_[k + 1],
-          [this](std::uint32_t a, std::uint32_t b) { return coords_[a].z() < coords_[b].z(); });
-    }
-    column_xy_.resize(column_count.size());
-    for (std::size_t k = 0; k < column_count.size(); ++k) {
-      const Eigen::Vector3i& c = coords_[column_cells_[column_start_[k]]];
-      column_xy_[k] = {c.x(), c.y()};
-    }
   }
 
   [[nodiscard]] std::size_t cells() const noexcept { return coords_.size(); }
@@ -196,7 +211,7 @@ class CellGrid {
             const bool near_column = dx <= 1 && dy >= -1 && dy <= 1;
             const std::int32_t cb =
                 same ? static_cast<std::int32_t>(ca)
-                     : columns_.find(cell_key(column_xy_[ca][0] + dx, column_xy_[ca][1] + dy, 0));
+                     : columns_.find(column_key(column_xy_[ca][0] + dx, column_xy_[ca][1] + dy));
             if (cb < 0) continue;
             join_columns(ca, static_cast<std::size_t>(cb), same, near, near_column, uf);
           }
@@ -212,11 +227,11 @@ class CellGrid {
     const Eigen::Vector3i c = coord(p);
     for (int dx = -2; dx <= 2; ++dx) {
       for (int dy = -2; dy <= 2; ++dy) {
-        const std::int32_t col = columns_.find(cell_key(c.x() + dx, c.y() + dy, 0));
+        const std::int32_t col = columns_.find(column_key(c.x() + dx, c.y() + dy));
         if (col < 0) continue;
         for (std::uint32_t k = column_start_[static_cast<std::size_t>(col)];
              k < column_start_[static_cast<std::size_t>(col) + 1]; ++k) {
-          const std::uint32_t b = column_cells_[k];
+          const std::uint32_t b = k;
           const int dz = coords_[b].z() - c.z();
           if (dz < -2) continue;
           if (dz > 2) break;
@@ -256,12 +271,12 @@ class CellGrid {
     std::uint32_t lo = column_start_[cb];
     const std::uint32_t end_b = column_start_[cb + 1];
     for (std::uint32_t ka = column_start_[ca]; ka < column_start_[ca + 1]; ++ka) {
-      const std::uint32_t a = column_cells_[ka];
+      const std::uint32_t a = ka;
       const int za = coords_[a].z();
-      while (lo < end_b && coords_[column_cells_[lo]].z() < za - 2) ++lo;
+      while (lo < end_b && coords_[lo].z() < za - 2) ++lo;
       const std::uint32_t ga = base_ + a;
       for (std::uint32_t kb = lo; kb < end_b; ++kb) {
-        const std::uint32_t b = column_cells_[kb];
+        const std::uint32_t b = kb;
         const int dz = coords_[b].z() - za;
         if (dz > 2) break;
         if (same && dz <= 0) continue;
@@ -302,15 +317,14 @@ class CellGrid {
   float tol2_ = 0.0f;
   float inv_cell_ = 1.0f;
   std::uint32_t base_ = 0;
-  CellTable table_;                                         // cell key → cell id
-  CellTable columns_;                                       // (x, y) key → column id
-  std::vector<std::uint32_t> column_start_, column_cells_;  // cells of each column, by z
+  CellTable table_;                          // cell key → cell id
+  CellTable columns_;                        // (x, y) key → column id
+  std::vector<std::uint32_t> column_start_;  // first cell of each column (cells: by column, z)
   std::vector<std::array<std::int32_t, 2>> column_xy_;
   std::vector<Eigen::Vector3i> coords_;
   std::vector<Eigen::Vector3f> lo_, hi_;  // per cell: box of its points
   std::vector<std::uint32_t> start_;
   std::vector<Eigen::Vector3f> sorted_;
-  std::vector<std::uint32_t> ids_;
   std::vector<std::int32_t> cell_of_member_;
 };
 
