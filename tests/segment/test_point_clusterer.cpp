@@ -343,7 +343,15 @@ TEST(ClusterSizeFilter, KeepsPersonSizedBoxesOnly) {
   EXPECT_FALSE(keeps({0.5f, 0.5f, 2.5f}));  // a door frame, too tall
   EXPECT_FALSE(keeps({0.5f, 0.5f, 0.1f}));  // flat
   const Cloud3f c = box_points(Eigen::Vector3f::Zero(), {0.5f, 0.5f, 1.7f});
-  EXPECT_FALSE(filter.keep(c, PointIndices{}));  // empty cluster
+  EXPECT_FALSE(filter.keep(c, PointIndices{}));   // empty cluster
+  EXPECT_FALSE(filter.keep(c, PointIndices{7}));  // one point: a box of size 0
+  // Non-finite points do not count towards the box.
+  Cloud3f with_nan = c;
+  with_nan.emplace_back(std::numeric_limits<float>::quiet_NaN(), 50.0f, 0.0f);
+  PointIndices all(with_nan.size());
+  std::iota(all.begin(), all.end(), 0u);
+  EXPECT_TRUE(filter.keep(with_nan, all));
+  EXPECT_EQ(moth::ClusterSizeFilter::extent(with_nan, all), Eigen::Vector3f(0.5f, 0.5f, 1.7f));
   const auto kept = filter.filter(c, {PointIndices{0, 124}, PointIndices{0, 1}});
   ASSERT_EQ(kept.size(), 1u);
   EXPECT_EQ(kept[0], (PointIndices{0, 124}));
