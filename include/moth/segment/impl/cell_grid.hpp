@@ -202,17 +202,37 @@ class CellGrid {
   /// on every axis go first: they join most cells, and the farther ones are then mostly skipped
   /// because both cells already share a root.
   void connect(UnionFind& uf) const {
+    // Before the far pass: the root shared by all cells of a column, or kMixed. Sets only ever
+    // merge, so two columns with one shared root here need no far checks at all.
+    constexpr std::uint32_t kMixed = ~std::uint32_t{0};
+    std::vector<std::uint32_t> column_root;
     for (const bool near : {true, false}) {
+      if (!near) {
+        column_root.resize(column_xy_.size());
+        for (std::size_t c = 0; c < column_xy_.size(); ++c) {
+          std::uint32_t r = uf.find(base_ + column_start_[c]);
+          for (std::uint32_t k = column_start_[c] + 1; k < column_start_[c + 1] && r != kMixed;
+               ++k) {
+            if (uf.find(base_ + k) != r) r = kMixed;
+          }
+          column_root[c] = r;
+        }
+      }
       for (std::size_t ca = 0; ca < column_xy_.size(); ++ca) {
         for (int dx = 0; dx <= 2; ++dx) {
           for (int dy = -2; dy <= 2; ++dy) {
             if (dx == 0 && dy < 0) continue;
             const bool same = dx == 0 && dy == 0;
             const bool near_column = dx <= 1 && dy >= -1 && dy <= 1;
+            if (near && !near_column) continue;  // the near pass needs only the 3 × 3 columns
             const std::int32_t cb =
                 same ? static_cast<std::int32_t>(ca)
                      : columns_.find(column_key(column_xy_[ca][0] + dx, column_xy_[ca][1] + dy));
             if (cb < 0) continue;
+            if (!near && column_root[ca] != kMixed &&
+                column_root[ca] == column_root[static_cast<std::size_t>(cb)]) {
+              continue;
+            }
             join_columns(ca, static_cast<std::size_t>(cb), same, near, near_column, uf);
           }
         }
