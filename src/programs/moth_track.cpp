@@ -66,22 +66,6 @@ Args parse_args(int argc, char** argv) {
   return a;
 }
 
-/// Sequence name -> detection files (one per class folder, or one file).
-std::map<std::string, std::vector<fs::path>> find_detection_files(const fs::path& dir) {
-  if (!fs::is_directory(dir)) throw std::invalid_argument("--detections: '" + dir.string() + "' is not a directory");
-  std::map<std::string, std::vector<fs::path>> files;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.is_directory()) {
-      for (const auto& f : fs::directory_iterator(entry.path()))
-        if (f.is_regular_file() && f.path().extension() == ".txt") files[f.path().stem().string()].push_back(f.path());
-    } else if (entry.is_regular_file() && entry.path().extension() == ".txt") {
-      files[entry.path().stem().string()].push_back(entry.path());
-    }
-  }
-  for (auto& [seq, paths] : files) std::sort(paths.begin(), paths.end());
-  return files;
-}
-
 void progress(std::size_t done, std::size_t total, const std::string& seq) {
   const int width = 30;
   const int filled = total == 0 ? width : static_cast<int>(width * done / total);
@@ -106,7 +90,7 @@ int main(int argc, char** argv) {
       usage(stderr);
       return 2;
     }
-    const auto files = find_detection_files(*args.detections);
+    const auto files = moth::find_kitti_detection_files(*args.detections);
     std::map<std::string, int> frames;
     if (args.seqmap) {
       for (const auto& e : moth::io::read_seqmap(*args.seqmap)) frames[e.name] = e.end_frame;

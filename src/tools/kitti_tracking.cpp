@@ -116,6 +116,7 @@ struct LineError {
   int line;
   template <class... Parts>
   [[noreturn]] void operator()(const Parts&... parts) const {
+    if (line <= 0) raise_invalid(parts...);  // no file position (set_kitti_class_key)
     raise_invalid(source, ":", line, ": ", parts...);
   }
 };
@@ -371,13 +372,10 @@ KittiTrackingConfig read_kitti_tracking_config(const std::filesystem::path& path
   return parse_kitti_tracking_config(ss.str(), path.string());
 }
 
-std::string format_kitti_tracking_config(const KittiTrackingConfig& config) {
+std::string format_kitti_class_config(const KittiClassConfig& c) {
   std::ostringstream os;
   os.precision(17);
-  os << "frame_rate = " << config.frame_rate_hz << "\n";
-  for (const auto& c : config.classes) {
-    os << "\n[" << *io::kitti_type_name(c.class_id) << "]\n"
-       << "metric = " << enum_name(kMetricNames, c.metric) << "\n"
+  os << "metric = " << enum_name(kMetricNames, c.metric) << "\n"
        << "threshold = " << c.threshold << "\n"
        << "associator = " << enum_name(kAssociatorNames, c.associator) << "\n"
        << "confirm_hits = " << c.lifecycle.confirm_hits << "\n"
@@ -402,8 +400,38 @@ std::string format_kitti_tracking_config(const KittiTrackingConfig& config) {
        << "position_variance = " << c.position_variance << "\n"
        << "yaw_variance = " << c.measurement.yaw_variance << "\n"
        << "size_variance = " << c.measurement.size_variance << "\n";
-  }
   return os.str();  // "-inf"/"nan" as iostreams write them, which from_chars reads back
+}
+
+std::string format_kitti_tracking_config(const KittiTrackingConfig& config) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "frame_rate = " << config.frame_rate_hz << "\n";
+  for (const auto& c : config.classes) {
+    os << "\n[" << *io::kitti_type_name(c.class_id) << "]\n" << format_kitti_class_config(c);
+  }
+  return os.str();
+}
+
+void set_kitti_class_key(KittiClassConfig& config, std::string_view key, std::string_view value) {
+  set_class_key(config, key, value, LineError{"", 0});
+}
+
+std::map<std::string, std::vector<std::filesystem::path>> find_kitti_detection_files(
+    const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(dir)) raise_invalid("--detections: '", dir.string(), "' is not a directory");
+  std::map<std::string, std::vector<fs::path>> files;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.is_directory()) {
+      for (const auto& f : fs::directory_iterator(entry.path()))
+        if (f.is_regular_file() && f.path().extension() == ".txt") files[f.path().stem().string()].push_back(f.path());
+    } else if (entry.is_regular_file() && entry.path().extension() == ".txt") {
+      files[entry.path().stem().string()].push_back(entry.path());
+    }
+  }
+  for (auto& [seq, paths] : files) std::sort(paths.begin(), paths.end());
+  return files;
 }
 
 std::vector<io::KittiObject> track_kitti_sequence(std::span<const io::KittiDetection> detections,

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -89,6 +90,20 @@ struct KittiTrackingConfig {
 [[nodiscard]] KittiTrackingConfig read_kitti_tracking_config(const std::filesystem::path& path);
 /// Writes `config` in the format `parse_kitti_tracking_config` reads.
 [[nodiscard]] std::string format_kitti_tracking_config(const KittiTrackingConfig& config);
+/// Sets one class key of the configuration format (`threshold`, `confirm_hits`, ...; the keys
+/// `format_kitti_tracking_config` writes in a class section) from its text `value`. Throws
+/// `InvalidArgument` "<key>: <reason>" for an unknown key or a bad value; does not validate the
+/// whole class configuration (call `validate()`).
+void set_kitti_class_key(KittiClassConfig& config, std::string_view key, std::string_view value);
+/// The class section of `format_kitti_tracking_config` for one class, without the header line
+/// (a canonical text of the class configuration: equal texts track identically).
+[[nodiscard]] std::string format_kitti_class_config(const KittiClassConfig& config);
+
+/// The detection files under `dir`, by sequence name: `dir/<Class folder>/<seq>.txt` (AB3DMOT's
+/// `pointrcnn_<Class>/` layout; one file per folder and sequence) and `dir/<seq>.txt`, each list
+/// sorted. Throws `InvalidArgument` when `dir` is not a directory.
+[[nodiscard]] std::map<std::string, std::vector<std::filesystem::path>> find_kitti_detection_files(
+    const std::filesystem::path& dir);
 
 /// Tracks one sequence: `detections` of any classes (those not configured are ignored), frames
 /// `0 .. num_frames-1` at `frame_rate_hz`. Returns the result records of every class, frame by

@@ -1,0 +1,209 @@
+// moth-tune: leave-sequences-out cross-validation of moth-track's parameters on labelled KITTI
+// tracking data (see include/moth/tools/kitti_tune.hpp for the procedure).
+//
+//   moth-tune --detections DIR --gt LABEL_DIR --seqmap FILE [--config FILE] [--folds K]
+//             [--grid FILE|builtin|none] [--objective hota|samota|both] [--rounds N]
+//             [--no-stratify] [--out DIR] [--print-grid] [--quiet]
+//
+// Prints the folds, each fold's chosen values and held-out scores, the spread over folds and the
+// pooled held-out scores (the cross-validated estimate), then the configuration chosen on all
+// sequences (in-sample). With --out DIR it writes DIR/heldout/<seq>.txt (the pooled held-out
+// output, ready for moth-eval), DIR/tuned.cfg (the configuration chosen on all sequences, for
+// moth-track --config) and DIR/fold<k>.cfg (each fold's configuration).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "moth/io/kitti.hpp"
+#include "moth/io/seqmap.hpp"
+#include "moth/tools/kitti_tracking.hpp"
+#include "moth/tools/kitti_tune.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void usage(std::FILE* to) {
+  std::fprintf(to,
+               "usage: moth-tune --detections DIR --gt LABEL_DIR --seqmap FILE [--config FILE]\n"
+               "                 [--folds K] [--grid FILE|builtin|none] [--objective hota|samota|both]\n"
+               "                 [--rounds N] [--no-stratify] [--out DIR] [--print-grid] [--quiet]\n"
+               "  --detections DIR  as moth-track: pointrcnn_<Class>/<seq>.txt subfolders or <seq>.txt\n"
+               "  --gt DIR          ground truth <seq>.txt (KITTI label_02)\n"
+               "  --seqmap FILE     the labelled sequences and frame counts (name empty start end+1)\n"
+               "  --config FILE     base configuration the search starts from (default: moth-track's)\n"
+               "  --folds K         cross-validation folds (default 5; K = sequences: leave one out)\n"
+               "  --grid G          search grid file, 'builtin' (default; see --print-grid) or 'none'\n"
+               "                    (no search: scores the base configuration as is)\n"
+               "  --objective O     per-class score maximised on the training folds: hota (sAMOTA for\n"
+               "                    Cyclist), samota, or both (their mean; default)\n"
+               "  --rounds N        coordinate-search sweeps (default 2)\n"
+               "  --no-stratify     deal sequences to folds round robin instead of stratifying\n"
+               "  --out DIR         writes heldout/<seq>.txt, tuned.cfg and fold<k>.cfg\n"
+               "  --print-grid      print the built-in grid and exit\n");
+}
+
+struct Args {
+  std::optional<fs::path> detections, gt, seqmap, config, out;
+  std::string grid = "builtin";
+  moth::KittiTuneOptions options;
+  bool print_grid = false;
+  bool quiet = false;
+};
+
+int parse_int(const std::string& flag, const std::string& v) {
+  std::size_t used = 0;
+  const int x = std::stoi(v, &used);
+  if (used != v.size()) throw std::invalid_argument(flag + " needs an integer, got '" + v + "'");
+  return x;
+}
+
+Args parse_args(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::invalid_argument(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "--detections") a.detections = value();
+    else if (arg == "--gt") a.gt = value();
+    else if (arg == "--seqmap") a.seqmap = value();
+    else if (arg == "--config") a.config = value();
+    else if (arg == "--out") a.out = value();
+    else if (arg == "--grid") a.grid = value();
+    else if (arg == "--folds") a.options.folds = parse_int(arg, value());
+    else if (arg == "--rounds") a.options.rounds = parse_int(arg, value());
+    else if (arg == "--no-stratify") a.options.stratify = false;
+    else if (arg == "--objective") {
+      const std::string o = value();
+      if (o == "hota") a.options.objective = moth::KittiTuneObjective::kHota;
+      else if (o == "samota") a.options.objective = moth::KittiTuneObjective::kSamota;
+      else if (o == "both") a.options.objective = moth::KittiTuneObjective::kBoth;
+      else throw std::invalid_argument("--objective " + o + ": allowed hota, samota, both");
+    } else if (arg == "--print-grid") a.print_grid = true;
+    else if (arg == "--quiet") a.quiet = true;
+    else if (arg == "--help" || arg == "-h") {
+      usage(stdout);
+      std::exit(0);
+    } else {
+      throw std::invalid_argument("unknown argument '" + arg + "'");
+    }
+  }
+  return a;
+}
+
+std::string cell(const std::optional<double>& x) {
+  if (!x) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", *x);
+  return buf;
+}
+
+void print_scores(const char* label, const moth::KittiScores& s) {
+  std::printf("%-28s", label);
+  for (const auto& c : s.classes) {
+    const std::string name(*moth::io::kitti_type_name(c.class_id));
+    if (!c.has_gt) {
+      std::printf("  %s: no ground truth", name.c_str());
+      continue;
+    }
+    std::printf("  %s HOTA %s sAMOTA %.2f", name.c_str(), cell(c.hota).c_str(), c.samota);
+  }
+  std::printf("\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Args args = parse_args(argc, argv);
+    if (args.print_grid) {
+      std::cout << moth::kitti_tune_builtin_grid();
+      return 0;
+    }
+    if (!args.detections || !args.gt || !args.seqmap) {
+      usage(stderr);
+      return 2;
+    }
+    const moth::KittiTrackingConfig base =
+        args.config ? moth::read_kitti_tracking_config(*args.config) : moth::KittiTrackingConfig::defaults();
+    moth::KittiTuneGrid grid;
+    if (args.grid == "builtin") grid = moth::parse_kitti_tune_grid(moth::kitti_tune_builtin_grid(), "builtin");
+    else if (args.grid != "none") grid = moth::read_kitti_tune_grid(args.grid);
+    const auto seqmap = moth::io::read_seqmap(*args.seqmap);
+    const auto sequences = moth::read_kitti_tune_sequences(*args.detections, *args.gt, seqmap);
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const moth::KittiCrossValidation cv = moth::cross_validate_kitti(sequences, base, grid, args.options);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    std::printf("moth-tune: %zu sequences, %zu folds (%s), objective %s, grid %s\n", sequences.size(),
+                cv.folds.size(), args.options.stratify ? "stratified" : "round robin",
+                args.options.objective == moth::KittiTuneObjective::kHota     ? "hota"
+                : args.options.objective == moth::KittiTuneObjective::kSamota ? "samota"
+                                                                              : "both",
+                args.grid.c_str());
+    for (std::size_t f = 0; f < cv.folds.size(); ++f) {
+      const auto& fold = cv.folds[f];
+      std::string names;
+      for (const std::size_t i : fold.held_out) names += (names.empty() ? "" : " ") + sequences[i].entry.name;
+      std::printf("\n-- fold %zu: held out %s (%zu configurations scored on the other folds)\n", f + 1,
+                  names.c_str(), fold.tuned.evaluations);
+      if (!args.quiet)
+        for (const auto& c : fold.tuned.choices) std::printf("   %s\n", c.c_str());
+      print_scores("   training folds (in-sample)", fold.tuned.scores);
+      print_scores("   held-out fold", fold.held_out_scores);
+    }
+    std::printf("\n== spread over folds (held-out fold alone; min .. max over folds with ground truth)\n");
+    for (std::size_t k = 0; k < cv.pooled.classes.size(); ++k) {
+      const moth::ClassId id = cv.pooled.classes[k].class_id;
+      double hmin = 1e9, hmax = -1e9, smin = 1e9, smax = -1e9;
+      int n = 0;
+      for (const auto& fold : cv.folds) {
+        const auto* s = fold.held_out_scores.find(id);
+        if (!s || !s->has_gt) continue;
+        ++n;
+        if (s->hota) hmin = std::min(hmin, *s->hota), hmax = std::max(hmax, *s->hota);
+        smin = std::min(smin, s->samota), smax = std::max(smax, s->samota);
+      }
+      std::printf("   %-10s", std::string(*moth::io::kitti_type_name(id)).c_str());
+      if (hmax >= hmin) std::printf("  HOTA %.2f .. %.2f", hmin, hmax);
+      if (n > 0) std::printf("  sAMOTA %.2f .. %.2f  (%d folds)\n", smin, smax, n);
+      else std::printf("  no fold holds it\n");
+    }
+    std::printf("\n== pooled held-out output (cross-validated estimate)\n");
+    print_scores("   pooled held-out", cv.pooled);
+    std::printf("\n== chosen on all sequences (the configuration to use; scores in-sample)\n");
+    if (!args.quiet)
+      for (const auto& c : cv.all.choices) std::printf("   %s\n", c.c_str());
+    print_scores("   all sequences (in-sample)", cv.all.scores);
+    std::size_t evals = cv.all.evaluations;
+    for (const auto& f : cv.folds) evals += f.tuned.evaluations;
+    std::fprintf(stderr, "moth-tune: %zu configurations scored in %.1f s\n", evals, secs);
+
+    if (args.out) {
+      fs::create_directories(*args.out / "heldout");
+      for (std::size_t i = 0; i < sequences.size(); ++i) {
+        moth::io::write_kitti_objects(*args.out / "heldout" / (sequences[i].entry.name + ".txt"),
+                                      cv.held_out_outputs[i]);
+      }
+      std::ofstream(*args.out / "tuned.cfg") << "# moth-tune: chosen on all sequences of " << args.seqmap->string()
+                                             << "\n" << moth::format_kitti_tracking_config(cv.all.config);
+      for (std::size_t f = 0; f < cv.folds.size(); ++f) {
+        std::ofstream(*args.out / ("fold" + std::to_string(f + 1) + ".cfg"))
+            << moth::format_kitti_tracking_config(cv.folds[f].tuned.config);
+      }
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "moth-tune: error: %s\n", e.what());
+    return 1;
+  }
+}
