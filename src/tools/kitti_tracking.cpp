@@ -87,8 +87,13 @@ KittiTracker make_tracker(const KittiClassConfig& c) {
   p.second_stage_max_cost =
       KittiCost::max_cost(c, std::isnan(c.second_stage_threshold) ? c.threshold : c.second_stage_threshold);
   p.per_label = false;
+  // The output policy is applied through the tracker's own reporting hooks (the score level
+  // and coasting reports); tentative reports are added by track_kitti_sequence.
+  p.min_report_score = c.output.min_report_score;
+  HitWindowLifecycle::Params life = c.lifecycle;
+  life.report_coasting = c.output.report_coasting;
   return KittiTracker(BoxConstantVelocity(c.motion), KittiCost(c), p, KittiAssociatorPolicy(c.associator),
-                      HitWindowLifecycle(c.lifecycle), BoxMeasurer{c.measurement});
+                      HitWindowLifecycle(life), BoxMeasurer{c.measurement});
 }
 
 Detection3 to_detection(const io::KittiDetection& k, double position_variance) {
@@ -176,10 +181,11 @@ void set_class_key(KittiClassConfig& c, std::string_view key, std::string_view v
   else if (key == "confirm_window") c.lifecycle.confirm_window = parse_int(v, err, key);
   else if (key == "max_misses") c.lifecycle.max_misses = parse_int(v, err, key);
   else if (key == "max_tentative_misses") c.lifecycle.max_tentative_misses = parse_int(v, err, key);
-  else if (key == "report_coasting") c.lifecycle.report_coasting = parse_bool(v, err, key);
-  else if (key == "report_at_start") c.report_at_start = parse_bool(v, err, key);
+  else if (key == "report_coasting") c.output.report_coasting = parse_bool(v, err, key);
+  else if (key == "report_at_start") c.output.report_at_start = parse_bool(v, err, key);
+  else if (key == "report_tentative") c.output.report_tentative = parse_bool(v, err, key);
   else if (key == "min_birth_score") c.tracker.min_birth_score = parse_double(v, err, key);
-  else if (key == "min_report_score") c.tracker.min_report_score = parse_double(v, err, key);
+  else if (key == "min_report_score") c.output.min_report_score = parse_double(v, err, key);
   else if (key == "score") c.tracker.score = parse_enum(kScoreNames, v, err, key);
   else if (key == "score_ema_alpha") c.tracker.score_ema_alpha = parse_double(v, err, key);
   else if (key == "acceleration_psd") c.motion.acceleration_psd.setConstant(parse_double(v, err, key));
@@ -188,7 +194,7 @@ void set_class_key(KittiClassConfig& c, std::string_view key, std::string_view v
   else if (key == "size_psd") c.motion.size_psd = parse_double(v, err, key);
   else if (key == "initial_velocity_variance") c.motion.initial_velocity_variance = parse_double(v, err, key);
   else if (key == "orientation_correction") c.motion.orientation_correction = parse_bool(v, err, key);
-  else if (key == "row_detection_weight") c.row_detection_weight = parse_double(v, err, key);
+  else if (key == "row_detection_weight") c.output.row_detection_weight = parse_double(v, err, key);
   else if (key == "second_stage_below") c.second_stage_below = parse_double(v, err, key);
   else if (key == "second_stage_threshold") c.second_stage_threshold = parse_double(v, err, key, true);
   else if (key == "position_variance") c.position_variance = parse_double(v, err, key);
@@ -216,7 +222,15 @@ void KittiClassConfig::validate() const {
   measurement.validate();
   require_positive("KittiClassConfig: position_variance", position_variance);
   if (std::isnan(second_stage_below)) raise_invalid("KittiClassConfig: second_stage_below is NaN");
-  require_in_range("KittiClassConfig: row_detection_weight", row_detection_weight, 0.0, 1.0);
+  output.validate();
+  if (lifecycle.report_coasting) {
+    raise_invalid("KittiClassConfig: lifecycle.report_coasting is part of the output policy now; set "
+                  "output.report_coasting");
+  }
+  if (tracker.min_report_score != -std::numeric_limits<double>::infinity()) {
+    raise_invalid("KittiClassConfig: tracker.min_report_score = ", tracker.min_report_score,
+                  " is part of the output policy now; set output.min_report_score");
+  }
   if (!std::isnan(second_stage_threshold)) {
     KittiClassConfig second = *this;
     second.threshold = second_stage_threshold;
@@ -275,39 +289,64 @@ KittiTrackingConfig KittiTrackingConfig::ab3dmot() {
   return cfg;
 }
 
-KittiTrackingConfig KittiTrackingConfig::defaults() {
+void KittiOutputPolicy::validate() const {
+  if (std::isnan(min_report_score)) raise_invalid("KittiOutputPolicy: min_report_score is NaN");
+  require_in_range("KittiOutputPolicy: row_detection_weight", row_detection_weight, 0.0, 1.0);
+}
+
+KittiOutputPolicy KittiOutputPolicy::preset(KittiOutput output, ClassId class_id) {
+  KittiOutputPolicy p;
+  p.row_detection_weight = 0.5;
+  if (output == KittiOutput::kHota) {
+    // Levels on the track's mean detection score (PointRCNN units).
+    if (class_id == classes::kCar) p.min_report_score = 1.25;
+    else if (class_id == classes::kPerson) p.min_report_score = 1.5;
+    else if (class_id == classes::kCyclist) p.min_report_score = 1.0;
+  }
+  return p;
+}
+
+KittiTrackingConfig KittiTrackingConfig::defaults(KittiOutput output) {
   // Tuned on the KITTI tracking train split (PointRCNN detections) against both protocols at
   // once, on moth's AB3DMOT-equivalent baseline (KittiTrackingConfig::ab3dmot reproduces
   // AB3DMOT's raw scores within 0.2 points). What moved the scores:
   // - tracks survive up to 8 missed frames (0.8 s) unreported, so occluded objects keep their id;
   // - confirmation after 2 hits (3 for pedestrians, whose detections have many false positives);
-  // - a track is reported only while the mean score of its detections is high enough, so low-
-  //   confidence tracks never reach the output and no separate thresholding pass is needed;
-  // - each row's confidence blends the track's mean with the detection's own score, which
-  //   orders rows better for recall sweeps (sAMOTA) than either alone;
   // - pedestrians associate by centre distance (1 m, Hungarian): small boxes make IoU brittle.
+  // The output policy is the preset `output` (KittiOutputPolicy::preset).
   KittiTrackingConfig cfg = ab3dmot();
   for (KittiClassConfig& c : cfg.classes) {
     c.lifecycle.confirm_hits = 2;
     c.lifecycle.max_misses = 8;
     c.lifecycle.max_tentative_misses = 1;
-    c.row_detection_weight = 0.5;
   }
-  KittiClassConfig& car = cfg.classes[0];
-  car.tracker.min_report_score = 1.25;
   KittiClassConfig& ped = cfg.classes[1];
   ped.metric = KittiMetric::kDistance3d;
   ped.threshold = 1.0;
   ped.associator = KittiAssociator::kHungarian;
   ped.lifecycle.confirm_hits = 3;
-  ped.tracker.min_report_score = 1.5;
-  KittiClassConfig& cyc = cfg.classes[2];
-  cyc.tracker.min_report_score = 1.0;
+  cfg.set_output(output);
   return cfg;
 }
 
-KittiTrackingConfig parse_kitti_tracking_config(std::string_view text, std::string_view source) {
-  KittiTrackingConfig cfg = KittiTrackingConfig::defaults();
+void KittiTrackingConfig::set_output(KittiOutput output) {
+  for (KittiClassConfig& c : classes) c.output = KittiOutputPolicy::preset(output, c.class_id);
+}
+
+std::optional<KittiOutput> kitti_output_from_name(std::string_view name) noexcept {
+  if (name == "hota") return KittiOutput::kHota;
+  if (name == "samota") return KittiOutput::kSamota;
+  return std::nullopt;
+}
+
+KittiTrackingConfig parse_kitti_tracking_config(std::string_view text, std::string_view source,
+                                                std::optional<KittiOutput> output) {
+  KittiTrackingConfig cfg = KittiTrackingConfig::defaults(output.value_or(KittiOutput::kHota));
+  bool output_applied = false;  // `output` (the caller's) is applied once, before the first section
+  auto apply_output = [&] {
+    if (output && !output_applied) cfg.set_output(*output);
+    output_applied = true;
+  };
   KittiClassConfig* section = nullptr;
   int line_no = 0;
   bool any_section = false;
@@ -322,6 +361,7 @@ KittiTrackingConfig parse_kitti_tracking_config(std::string_view text, std::stri
     if (line.empty()) continue;
     if (line.front() == '[') {
       if (line.back() != ']') err("section header '", line, "' lacks ']'");
+      apply_output();
       const std::string_view name = trim(line.substr(1, line.size() - 2));
       const ClassId id = io::kitti_class_from_type(name);
       if (!io::kitti_type_name(id)) err("unknown class '", name, "' (Car, Pedestrian or Cyclist)");
@@ -346,16 +386,24 @@ KittiTrackingConfig parse_kitti_tracking_config(std::string_view text, std::stri
       if (key == "frame_rate") {
         cfg.frame_rate_hz = parse_double(value, err, key);
       } else if (key == "base") {
-        if (value == "defaults") cfg = KittiTrackingConfig::defaults();
+        if (value == "defaults") cfg = KittiTrackingConfig::defaults(output.value_or(KittiOutput::kHota));
         else if (value == "ab3dmot") cfg = KittiTrackingConfig::ab3dmot();
         else err("'base' must be defaults or ab3dmot, got '", value, "'");
+      } else if (key == "output") {
+        const auto o = kitti_output_from_name(value);
+        if (!o) err("'output' must be hota or samota, got '", value, "'");
+        if (output && *o != *output) {
+          err("'output = ", value, "' conflicts with the output preset asked for (--output); drop one");
+        }
+        cfg.set_output(*o);
       } else {
-        err("unknown global key '", key, "' (frame_rate, base), or a class key outside a [Class] section");
+        err("unknown global key '", key, "' (frame_rate, base, output), or a class key outside a [Class] section");
       }
       continue;
     }
     set_class_key(*section, key, value, err);
   }
+  apply_output();
   try {
     cfg.validate();
   } catch (const InvalidArgument& e) {
@@ -364,12 +412,12 @@ KittiTrackingConfig parse_kitti_tracking_config(std::string_view text, std::stri
   return cfg;
 }
 
-KittiTrackingConfig read_kitti_tracking_config(const std::filesystem::path& path) {
+KittiTrackingConfig read_kitti_tracking_config(const std::filesystem::path& path, std::optional<KittiOutput> output) {
   std::ifstream in(path, std::ios::binary);
   if (!in) raise_invalid("cannot read tracking configuration '", path.string(), "'");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_kitti_tracking_config(ss.str(), path.string());
+  return parse_kitti_tracking_config(ss.str(), path.string(), output);
 }
 
 std::string format_kitti_class_config(const KittiClassConfig& c) {
@@ -382,10 +430,7 @@ std::string format_kitti_class_config(const KittiClassConfig& c) {
        << "confirm_window = " << c.lifecycle.confirm_window << "\n"
        << "max_misses = " << c.lifecycle.max_misses << "\n"
        << "max_tentative_misses = " << c.lifecycle.max_tentative_misses << "\n"
-       << "report_coasting = " << (c.lifecycle.report_coasting ? "true" : "false") << "\n"
-       << "report_at_start = " << (c.report_at_start ? "true" : "false") << "\n"
        << "min_birth_score = " << c.tracker.min_birth_score << "\n"
-       << "min_report_score = " << c.tracker.min_report_score << "\n"
        << "score = " << enum_name(kScoreNames, c.tracker.score) << "\n"
        << "score_ema_alpha = " << c.tracker.score_ema_alpha << "\n"
        << "acceleration_psd = " << c.motion.acceleration_psd.x() << "\n"
@@ -394,12 +439,17 @@ std::string format_kitti_class_config(const KittiClassConfig& c) {
        << "size_psd = " << c.motion.size_psd << "\n"
        << "initial_velocity_variance = " << c.motion.initial_velocity_variance << "\n"
        << "orientation_correction = " << (c.motion.orientation_correction ? "true" : "false") << "\n"
-       << "row_detection_weight = " << c.row_detection_weight << "\n"
        << "second_stage_below = " << c.second_stage_below << "\n"
        << "second_stage_threshold = " << c.second_stage_threshold << "\n"
        << "position_variance = " << c.position_variance << "\n"
        << "yaw_variance = " << c.measurement.yaw_variance << "\n"
-       << "size_variance = " << c.measurement.size_variance << "\n";
+       << "size_variance = " << c.measurement.size_variance << "\n"
+       << "# output policy (what is reported, with which confidence)\n"
+       << "min_report_score = " << c.output.min_report_score << "\n"
+       << "report_at_start = " << (c.output.report_at_start ? "true" : "false") << "\n"
+       << "report_tentative = " << (c.output.report_tentative ? "true" : "false") << "\n"
+       << "report_coasting = " << (c.output.report_coasting ? "true" : "false") << "\n"
+       << "row_detection_weight = " << c.output.row_detection_weight << "\n";
   return os.str();  // "-inf"/"nan" as iostreams write them, which from_chars reads back
 }
 
@@ -468,10 +518,10 @@ std::vector<io::KittiObject> track_kitti_sequence(std::span<const io::KittiDetec
       dets.clear();
       for (const io::KittiDetection* d : frame_dets) dets.push_back(to_detection(*d, cc.position_variance));
       std::vector<Track<10>> reported = trackers[c].step(dets, t);
-      if (cc.report_at_start && f < cc.lifecycle.confirm_hits) {
+      if (cc.output.report_tentative || (cc.output.report_at_start && f < cc.lifecycle.confirm_hits)) {
         for (const auto& trk : trackers[c].tracks()) {
           if (trk.status == TrackStatus::kTentative && trk.detection_index >= 0 &&
-              trk.score >= cc.tracker.min_report_score) {
+              trk.score >= cc.output.min_report_score) {
             reported.push_back(trk);
           }
         }
@@ -497,7 +547,7 @@ std::vector<io::KittiObject> track_kitti_sequence(std::span<const io::KittiDetec
         o.score = trk.score;
         if (trk.detection_index >= 0) {
           const double det_score = frame_dets[static_cast<std::size_t>(trk.detection_index)]->score;
-          o.score = cc.row_detection_weight * det_score + (1.0 - cc.row_detection_weight) * trk.score;
+          o.score = cc.output.row_detection_weight * det_score + (1.0 - cc.output.row_detection_weight) * trk.score;
         }
         out.push_back(std::move(o));
       }

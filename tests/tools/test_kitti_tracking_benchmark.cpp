@@ -82,7 +82,7 @@ TEST(KittiTrackingBenchmark, Ab3dmotSettingsReproduceAb3dmot) {
   MOTH_REQUIRE_DATA("kitti-tracking");
   auto config = moth::KittiTrackingConfig::ab3dmot();
   for (auto& c : config.classes) {
-    c.lifecycle.report_coasting = true;
+    c.output.report_coasting = true;
     c.tracker.score = moth::TrackScore::kLastDetection;
   }
   const auto seqs = track_all(data_path, config);
