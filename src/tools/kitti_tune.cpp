@@ -194,26 +194,20 @@ std::string_view trim(std::string_view s) {
 }
 
 constexpr std::string_view kBuiltinGrid = R"(# moth-tune's built-in grid: each line is one axis of a coordinate search, searched in this
-# order, one class at a time, starting from the base configuration (moth-track's defaults).
-# Values are tried in the order given; a value replaces the current one only when it scores
-# strictly better on the training folds.
+# order, one class at a time, starting from the base configuration (moth-track's defaults, or
+# --config). A value replaces the current one only when it scores strictly better on the
+# training folds.
 #
-# Association: the cost and its gate move together (the threshold's units depend on the metric).
-metric/threshold = giou3d/-0.6 giou3d/-0.4 giou3d/-0.2 giou3d/0.0 dist3d/1.0 dist3d/1.5 dist3d/2.0
-associator = hungarian greedy
-# Two-stage association (ByteTrack; SimpleTrack's two-stage association): detections scoring
-# below this only extend existing tracks. PointRCNN scores run from about -0.85 to 15.
-second_stage_below = -inf 0 1 2
-# Lifecycle: confirmation and how long an unmatched track survives (frames of 0.1 s).
-confirm_hits = 1 2 3
-max_misses = 2 4 8 12 16
-max_tentative_misses = 0 1 2
-# Output policy: the mean detection score a track needs to be reported, how the row confidence
-# blends the detection's score with the track's, and whether coasting tracks are reported
-# (SimpleTrack's predict-to-confirm keeps predicted boxes of recently matched tracks).
-min_report_score = -inf 0 0.5 1 1.5 2 2.5 3
-row_detection_weight = 0 0.25 0.5 0.75 1
-report_coasting = false true
+# Only the output policy's fitted values are searched: on the KITTI train split (10 sequences,
+# 25 pedestrian and 9 cyclist tracks), re-fitting these per fold held up on the held-out folds,
+# while wider searches (association gate and associator, two-stage association, confirmation,
+# max_misses, tentative and coasting reports) scored higher on the training folds and lower on
+# the held-out ones. Add such axes in a grid file when your data are larger.
+#
+# The mean detection score a track needs to be reported (PointRCNN scores: about -0.85 .. 15).
+min_report_score = -inf 0.5 1 1.25 1.5 2 2.5
+# How each row's confidence blends the detection's score with the track's (sAMOTA's ordering).
+row_detection_weight = 0 0.5 1
 )";
 
 }  // namespace
