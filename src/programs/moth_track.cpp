@@ -1,7 +1,12 @@
 // moth-track: tracks a folder of KITTI detection files and writes KITTI tracking results.
 //
-//   moth-track --detections DIR --out DIR [--config FILE] [--seqmap FILE] [--print-config]
+//   moth-track --detections DIR --out DIR [--config FILE] [--output hota|samota] [--seqmap FILE]
+//              [--print-config]
 //
+// --output chooses the output policy preset (moth::KittiOutput): hota (default) reports only
+// tracks whose mean detection score clears a per-class level, for metrics that score every row
+// (HOTA, CLEAR, IDF1) and for users of the tracks; samota keeps the low-score output, for
+// metrics that sweep a confidence threshold and integrate over recall (sAMOTA, AMOTA).
 // DIR holds pointrcnn_<Class>/<seq>.txt subfolders (AB3DMOT layout) or <seq>.txt files
 // directly. For each sequence it writes OUT/<seq>.txt with every class in one file, track ids
 // unique within the sequence, the 2D box carried from the matched detection and the track's
@@ -27,17 +32,21 @@ namespace {
 
 void usage(std::FILE* to) {
   std::fprintf(to,
-               "usage: moth-track --detections DIR --out DIR [--config FILE] [--seqmap FILE]\n"
-               "                  [--print-config] [--quiet]\n"
+               "usage: moth-track --detections DIR --out DIR [--config FILE] [--output hota|samota]\n"
+               "                  [--seqmap FILE] [--print-config] [--quiet]\n"
                "  --detections DIR  pointrcnn_<Class>/<seq>.txt subfolders, or <seq>.txt files\n"
                "  --out DIR         writes <seq>.txt in KITTI tracking result format\n"
                "  --config FILE     tracking parameters (see --print-config for the format)\n"
+               "  --output P        output policy preset: hota (default; thresholded output, for\n"
+               "                    HOTA/CLEAR/IDF1 and for using the tracks) or samota (low-score\n"
+               "                    output kept, for sAMOTA/AMOTA's sweep over confidences)\n"
                "  --seqmap FILE     sequences and frame counts (name empty start end+1)\n"
                "  --print-config    print the effective configuration and exit\n");
 }
 
 struct Args {
   std::optional<fs::path> detections, out, config, seqmap;
+  std::optional<moth::KittiOutput> output;
   bool print_config = false;
   bool quiet = false;
 };
@@ -54,6 +63,11 @@ Args parse_args(int argc, char** argv) {
     else if (arg == "--out") a.out = value();
     else if (arg == "--config") a.config = value();
     else if (arg == "--seqmap") a.seqmap = value();
+    else if (arg == "--output") {
+      const std::string o = value().string();
+      a.output = moth::kitti_output_from_name(o);
+      if (!a.output) throw std::invalid_argument("--output " + o + ": allowed hota, samota");
+    }
     else if (arg == "--print-config") a.print_config = true;
     else if (arg == "--quiet") a.quiet = true;
     else if (arg == "--help" || arg == "-h") {
@@ -64,22 +78,6 @@ Args parse_args(int argc, char** argv) {
     }
   }
   return a;
-}
-
-/// Sequence name -> detection files (one per class folder, or one file).
-std::map<std::string, std::vector<fs::path>> find_detection_files(const fs::path& dir) {
-  if (!fs::is_directory(dir)) throw std::invalid_argument("--detections: '" + dir.string() + "' is not a directory");
-  std::map<std::string, std::vector<fs::path>> files;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.is_directory()) {
-      for (const auto& f : fs::directory_iterator(entry.path()))
-        if (f.is_regular_file() && f.path().extension() == ".txt") files[f.path().stem().string()].push_back(f.path());
-    } else if (entry.is_regular_file() && entry.path().extension() == ".txt") {
-      files[entry.path().stem().string()].push_back(entry.path());
-    }
-  }
-  for (auto& [seq, paths] : files) std::sort(paths.begin(), paths.end());
-  return files;
 }
 
 void progress(std::size_t done, std::size_t total, const std::string& seq) {
@@ -97,7 +95,8 @@ int main(int argc, char** argv) {
   try {
     const Args args = parse_args(argc, argv);
     const moth::KittiTrackingConfig config =
-        args.config ? moth::read_kitti_tracking_config(*args.config) : moth::KittiTrackingConfig::defaults();
+        args.config ? moth::read_kitti_tracking_config(*args.config, args.output)
+                    : moth::KittiTrackingConfig::defaults(args.output.value_or(moth::KittiOutput::kHota));
     if (args.print_config) {
       std::cout << moth::format_kitti_tracking_config(config);
       return 0;
@@ -106,7 +105,7 @@ int main(int argc, char** argv) {
       usage(stderr);
       return 2;
     }
-    const auto files = find_detection_files(*args.detections);
+    const auto files = moth::find_kitti_detection_files(*args.detections);
     std::map<std::string, int> frames;
     if (args.seqmap) {
       for (const auto& e : moth::io::read_seqmap(*args.seqmap)) frames[e.name] = e.end_frame;
