@@ -1,0 +1,275 @@
+// MadLifter (YOLO-MAD, the UAV study's eqs. 1–2): exact results on constructed scenes, the
+// selection-based fast path against a sort-based reference on random images, and bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "moth/sensor/disparity.hpp"
+#include "moth/sensor/lifter.hpp"
+#include "moth/sensor/mad_lifter.hpp"
+#include "moth/sensor/pinhole_camera.hpp"
+
+namespace {
+
+using moth::Box2;
+using moth::Image;
+using moth::LiftResult;
+using moth::MadLifter;
+using moth::MadLifterParams;
+using moth::PinholeCamera;
+using moth::PinholeIntrinsics;
+using moth::RangeImage;
+using moth::StereoRig;
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+PinholeCamera camera(int w = 64, int h = 48, double k1 = 0.0) {
+  PinholeIntrinsics k;
+  k.width = w, k.height = h, k.fx = k.fy = 50.0, k.cx = (w - 1) / 2.0, k.cy = (h - 1) / 2.0;
+  k.k1 = k1;
+  return PinholeCamera(k);
+}
+
+// The study's equations by sorting (the reference the fast path must equal).
+float sorted_median(std::vector<float> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5f * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct Reference {
+  std::vector<std::int32_t> pixels;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3f lo, hi;
+};
+
+std::optional<Reference> reference_lift(const Box2& box, const RangeImage& range,
+                                        const PinholeCamera& cam, double n_mad) {
+  std::vector<float> d;
+  std::vector<std::int32_t> idx;
+  for (int v = 0; v < range.height(); ++v) {
+    for (int u = 0; u < range.width(); ++u) {
+      if (!box.contains(Eigen::Vector2d(u, v))) continue;
+      const float z = range.depth_at(u, v);
+      if (!(z > 0.0f) || !std::isfinite(z)) continue;
+      d.push_back(z);
+      idx.push_back(v * range.width() + u);
+    }
+  }
+  if (d.empty()) return std::nullopt;
+  const float med = sorted_median(d);
+  std::vector<float> dev;
+  for (float z : d) dev.push_back(std::abs(z - med));
+  const float band = static_cast<float>(n_mad) * sorted_median(dev);
+  Reference ref;
+  std::vector<float> xs, ys, zs;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    if (!(std::abs(d[i] - med) <= band)) continue;
+    const int u = idx[i] % range.width(), v = idx[i] / range.width();
+    const Eigen::Vector3f ray = cam.ray(u, v);
+    const Eigen::Vector3f p = ray * (d[i] / ray.z());
+    ref.pixels.push_back(idx[i]);
+    xs.push_back(p.x()), ys.push_back(p.y()), zs.push_back(p.z());
+    ref.lo = ref.pixels.size() == 1 ? p : Eigen::Vector3f(ref.lo.cwiseMin(p));
+    ref.hi = ref.pixels.size() == 1 ? p : Eigen::Vector3f(ref.hi.cwiseMax(p));
+  }
+  if (ref.pixels.empty()) return std::nullopt;
+  ref.position = Eigen::Vector3d(sorted_median(xs), sorted_median(ys), sorted_median(zs));
+  return ref;
+}
+
+TEST(MadLifter, FlatPatchAtKnownDepthGivesItsExactPosition) {
+  const PinholeCamera cam = camera();
+  Image<float> depth(64, 48, 0.0f);
+  for (int v = 10; v <= 30; ++v)
+    for (int u = 20; u <= 40; ++u) depth(u, v) = 2.5f;
+  MadLifter lifter;
+  const auto r =
+      lifter.lift(Box2::from_corners(20, 10, 40, 30), RangeImage::depth(depth.view()), cam);
+  ASSERT_TRUE(r);
+  // Pixels 20..40 are symmetric about cx = 31.5 only up to one column: medians are exact.
+  const double fx = 50.0, cx = 31.5, cy = 23.5;
+  EXPECT_NEAR(r->position.x(), (30.0 - cx) / fx * 2.5, 1e-6);
+  EXPECT_NEAR(r->position.y(), (20.0 - cy) / fx * 2.5, 1e-6);
+  EXPECT_NEAR(r->position.z(), 2.5, 1e-6);
+  EXPECT_EQ(r->pixels_used, 21 * 21);
+  EXPECT_EQ(r->pixels_valid, 21 * 21);
+  EXPECT_EQ(r->pixels.size(), r->points.size());
+  EXPECT_NEAR(r->box.size.x(), 20.0 / fx * 2.5, 1e-5);
+  EXPECT_NEAR(r->box.size.y(), 20.0 / fx * 2.5, 1e-5);
+  EXPECT_NEAR(r->box.size.z(), 0.0, 1e-6);
+  EXPECT_EQ(r->box.yaw, 0.0);
+}
+
+TEST(MadLifter, PersonInFrontOfWallKeepsOnlyThePerson) {
+  const PinholeCamera cam = camera();
+  Image<float> depth(64, 48, 5.0f);  // a wall at 5 m behind everything
+  // A person-like blob at 2 m: a torso column and a head, covering most of the box.
+  for (int v = 8; v <= 44; ++v)
+    for (int u = 24; u <= 38; ++u) depth(u, v) = 2.0f + 0.01f * float((u + v) % 5);
+  for (int v = 2; v < 8; ++v)
+    for (int u = 28; u <= 34; ++u) depth(u, v) = 2.02f;
+  MadLifter lifter;
+  const Box2 box = Box2::from_corners(20, 2, 42, 44);
+  const auto r = lifter.lift(box, RangeImage::depth(depth.view()), cam);
+  ASSERT_TRUE(r);
+  EXPECT_LT(r->box.size.z(), 0.1);  // the wall's depth is outside the band
+  EXPECT_NEAR(r->position.z(), 2.02, 0.021);
+  for (const Eigen::Vector3f& p : r->points) EXPECT_LT(p.z(), 2.1f);
+  EXPECT_EQ(r->pixels_used, 37 * 15 + 6 * 7);
+  EXPECT_GT(r->pixels_valid, r->pixels_used);
+}
+
+TEST(MadLifter, MatchesTheSortBasedReferenceOnRandomImages) {
+  std::mt19937 rng(13);
+  const PinholeCamera cam = camera(64, 48, -0.05);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  int compared = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Image<float> depth(64, 48);
+    Image<std::uint16_t> mm(64, 48);
+    const float object = 1.0f + 4.0f * uni(rng), background = object + 0.5f + 3.0f * uni(rng);
+    for (int v = 0; v < 48; ++v) {
+      for (int u = 0; u < 64; ++u) {
+        const float x = uni(rng);
+        float z = x < 0.5f ? object + 0.2f * (uni(rng) - 0.5f) : background + uni(rng);
+        if (x > 0.92f) z = 0.0f;
+        if (x > 0.95f) z = kNaN;
+        if (x > 0.98f) z = -1.0f;
+        depth(u, v) = z;
+        mm(u, v) = std::isfinite(z) && z > 0.0f ? static_cast<std::uint16_t>(z * 1000.0f) : 0;
+      }
+    }
+    const double x1 = -10 + 70 * uni(rng), y1 = -10 + 55 * uni(rng);
+    const Box2 box = Box2::from_corners(x1, y1, x1 + 40 * uni(rng), y1 + 40 * uni(rng));
+    const double n_mad = trial % 3 == 0 ? 15.0 : 0.5 + 3.0 * uni(rng);
+    MadLifter lifter(MadLifterParams{.n = n_mad});
+    const Image<float> disparity = moth::disparity_image<float>(depth.view(), 1.0, {0.12, 50.0});
+    const RangeImage inputs[] = {RangeImage::depth(depth.view()),
+                                 RangeImage::depth(mm.view(), 0.001),
+                                 RangeImage::disparity(disparity.view(), {0.12, 50.0})};
+    for (const RangeImage& range : inputs) {
+      const auto ref = reference_lift(box, range, cam, n_mad);
+      const auto got = lifter.lift(box, range, cam);
+      ASSERT_EQ(ref.has_value(), got.has_value()) << "trial " << trial;
+      if (!ref) continue;
+      ++compared;
+      ASSERT_EQ(got->pixels, ref->pixels) << "trial " << trial;
+      EXPECT_EQ(got->position, ref->position) << "trial " << trial;
+      EXPECT_NEAR((got->box.centre - 0.5 * (ref->lo + ref->hi).cast<double>()).norm(), 0.0, 1e-6);
+      EXPECT_NEAR((got->box.size - (ref->hi - ref->lo).cast<double>()).norm(), 0.0, 1e-6);
+    }
+  }
+  EXPECT_GT(compared, 300);
+}
+
+TEST(MadLifter, PixelStrideReadsEveryKthColumnAndRow) {
+  const PinholeCamera cam = camera();
+  Image<float> depth(64, 48, 3.0f);
+  MadLifter lifter(MadLifterParams{.pixel_stride = 4});
+  const auto r =
+      lifter.lift(Box2::from_corners(0, 0, 63, 47), RangeImage::depth(depth.view()), cam);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->pixels_used, 16 * 12);
+  for (std::int32_t i : r->pixels) EXPECT_EQ((i % 64) % 4 + (i / 64) % 4, 0);
+}
+
+TEST(MadLifter, BoxOutsideTheImageOrEmptyAfterClippingGivesTheEmptyResult) {
+  const PinholeCamera cam = camera();
+  Image<float> depth(64, 48, 2.0f);
+  MadLifter lifter;
+  const RangeImage range = RangeImage::depth(depth.view());
+  EXPECT_FALSE(lifter.lift(Box2::from_corners(100, 10, 120, 30), range, cam));
+  EXPECT_FALSE(lifter.lift(Box2::from_corners(-30, -30, -1, -1), range, cam));
+  EXPECT_FALSE(lifter.lift(Box2::from_corners(10.2, 10.2, 10.8, 20), range, cam));  // no centre
+  EXPECT_FALSE(lifter.lift(Box2::from_corners(30, 30, 20, 20), range, cam));        // inverted
+  EXPECT_FALSE(lifter.lift(Box2::from_corners(1e300, 0, 1e301, 5), range, cam));
+  // A box overlapping the border is clipped to it.
+  const auto r = lifter.lift(Box2::from_corners(-20, -20, 4, 4), range, cam);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->pixels_used, 25);
+}
+
+TEST(MadLifter, BoxWithoutValidDepthGivesTheEmptyResult) {
+  const PinholeCamera cam = camera();
+  Image<float> depth(64, 48, 0.0f);
+  for (int u = 0; u < 64; ++u) depth(u, 5) = kNaN, depth(u, 6) = -2.0f;
+  depth(3, 7) = std::numeric_limits<float>::infinity();
+  MadLifter lifter;
+  const auto r =
+      lifter.lift(Box2::from_corners(0, 0, 63, 47), RangeImage::depth(depth.view()), cam);
+  EXPECT_FALSE(r);
+  Image<std::uint16_t> mm(64, 48, 0);
+  EXPECT_FALSE(
+      lifter.lift(Box2::from_corners(0, 0, 63, 47), RangeImage::depth(mm.view(), 0.001), cam));
+}
+
+TEST(MadLifter, NanDepthAndNonPositiveDisparityAreSkipped) {
+  const PinholeCamera cam = camera();
+  Image<float> depth(64, 48, 2.0f), disparity(64, 48, 3.0f);
+  for (int u = 0; u < 64; ++u) {
+    depth(u, 20) = kNaN;
+    disparity(u, 20) = kNaN, disparity(u, 21) = 0.0f, disparity(u, 22) = -4.0f;
+  }
+  MadLifter lifter;
+  const Box2 box = Box2::from_corners(10, 18, 19, 23);  // 10 columns × 6 rows
+  const auto a = lifter.lift(box, RangeImage::depth(depth.view()), cam);
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->pixels_valid, 50);
+  const StereoRig rig{0.12, 50.0};
+  const auto b = lifter.lift(box, RangeImage::disparity(disparity.view(), rig), cam);
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->pixels_valid, 30);
+  EXPECT_NEAR(b->position.z(), 0.12 * 50.0 / 3.0, 1e-6);
+}
+
+TEST(MadLifter, MismatchedSizesAndNonFiniteBoxesThrow) {
+  const PinholeCamera cam = camera();
+  Image<float> depth(32, 48, 2.0f);
+  MadLifter lifter;
+  EXPECT_THROW(
+      (void)lifter.lift(Box2::from_corners(0, 0, 5, 5), RangeImage::depth(depth.view()), cam),
+      moth::InvalidArgument);
+  Image<float> ok(64, 48, 2.0f);
+  EXPECT_THROW(
+      (void)lifter.lift(Box2::from_corners(0, kNaN, 5, 5), RangeImage::depth(ok.view()), cam),
+      moth::InvalidArgument);
+}
+
+TEST(MadLifter, InvalidParametersAndScalesThrow) {
+  EXPECT_THROW(MadLifter(MadLifterParams{.n = 0.0}), moth::InvalidArgument);
+  EXPECT_THROW(MadLifter(MadLifterParams{.min_band = -1.0}), moth::InvalidArgument);
+  EXPECT_THROW(MadLifter(MadLifterParams{.min_pixels = 0}), moth::InvalidArgument);
+  EXPECT_THROW(MadLifter(MadLifterParams{.pixel_stride = 0}), moth::InvalidArgument);
+  Image<std::uint16_t> mm(4, 4, 1000);
+  EXPECT_THROW((void)RangeImage::depth(mm.view(), 0.0), moth::InvalidArgument);
+  Image<float> d(4, 4, 1.0f);
+  EXPECT_THROW((void)RangeImage::disparity(d.view(), StereoRig{0.0, 50.0}), moth::InvalidArgument);
+}
+
+TEST(Disparity, DepthAndDisparityConvertBothWaysAndInvalidMapsToZero) {
+  const StereoRig rig{0.12, 700.0};
+  EXPECT_FLOAT_EQ(moth::disparity_from_depth(2.0f, rig), 42.0f);
+  EXPECT_FLOAT_EQ(moth::depth_from_disparity(42.0f, rig), 2.0f);
+  EXPECT_EQ(moth::depth_from_disparity(0.0f, rig), 0.0f);
+  EXPECT_EQ(moth::depth_from_disparity(-1.0f, rig), 0.0f);
+  EXPECT_EQ(moth::depth_from_disparity(kNaN, rig), 0.0f);
+  EXPECT_EQ(moth::disparity_from_depth(kNaN, rig), 0.0f);
+  EXPECT_EQ(moth::disparity_from_depth(std::numeric_limits<float>::infinity(), rig), 0.0f);
+  Image<std::uint16_t> mm(3, 1, 0);
+  mm(1, 0) = 2000;
+  const Image<float> disp = moth::disparity_image<std::uint16_t>(mm.view(), 0.001, rig);
+  EXPECT_EQ(disp(0, 0), 0.0f);
+  EXPECT_FLOAT_EQ(disp(1, 0), 42.0f);
+  const Image<float> back = moth::depth_image(disp.view(), rig);
+  EXPECT_FLOAT_EQ(back(1, 0), 2.0f);
+  EXPECT_EQ(back(0, 0), 0.0f);
+}
+
+}  // namespace
