@@ -106,6 +106,24 @@ class RangeImage {
     }
   }
 
+  /// As `visit`, with a decoder giving disparity in pixels of a rig with `f·B` = `fb`
+  /// (pixel·metres), or 0 for an invalid pixel: a disparity image's own values when its rig has
+  /// the same `f·B` (no round trip through depth), `fb / z` otherwise.
+  template <class F>
+  decltype(auto) visit_disparity(double fb, F&& f) const {
+    constexpr float kMax = std::numeric_limits<float>::max();
+    if (kind_ == RangeKind::kDisparityFloat && fb == rig_.fb()) {
+      return f(f32_, [](float d) { return d > 0.0f && d <= kMax ? d : 0.0f; });
+    }
+    const float target = static_cast<float>(fb);
+    return visit([&](const auto& view, const auto& decode) {
+      return f(view, [decode, target](auto raw) {
+        const float z = decode(raw);
+        return z > 0.0f ? target / z : 0.0f;
+      });
+    });
+  }
+
   /// z-depth (metres) at pixel (u, v), 0 when invalid (a convenience; loops use `visit`).
   [[nodiscard]] float depth_at(int u, int v) const {
     return visit([u, v](const auto& view, const auto& decode) { return decode(view(u, v)); });
