@@ -50,6 +50,9 @@ struct ConstantVelocityTrackerParams {
                                        .max_tentative_misses = 1,
                                        .report_coasting = false};
   int label_window = 25;  ///< Majority vote over the last 25 labels (the HMD study's), ≥ 1.
+  /// Associate per class label (`TrackerParams::per_label`: pairs only within a class, the UAV
+  /// study's rule). Off by default (the HMD study's tracker pairs across classes).
+  bool per_label = false;
 
   void validate() const {
     require_in_range("ConstantVelocityTrackerParams.acceleration_psd", acceleration_psd, 0.0, 1e4);
@@ -76,6 +79,7 @@ template <int Dim, class A = HungarianAssociator>
   cv.acceleration_psd.setConstant(params.acceleration_psd);
   TrackerParams tp;
   tp.label_window = params.label_window;
+  tp.per_label = params.per_label;
   const SumCost<MahalanobisCost, EuclideanCost> cost(
       {1.0, 0.0},
       MahalanobisCost({.gate_probability = params.gate_probability, .add_log_det = false}),
