@@ -1,7 +1,9 @@
 #pragma once
 /// \file
 /// Facade for file formats (part of moth::tools): class names, KITTI tracking labels/results,
-/// AB3DMOT detections, seqmaps, the KITTI camera-frame box conversion and per-pixel ray maps.
+/// AB3DMOT detections, seqmaps, the KITTI camera-frame box conversion, per-pixel ray maps and
+/// 2D box files (one line per box, for `RecordedDetector`).
+#include "moth/io/boxes_2d.hpp"
 #include "moth/io/class_names.hpp"
 #include "moth/io/kitti.hpp"
 #include "moth/io/kitti_box.hpp"
