@@ -1,0 +1,170 @@
+// The 2D → 3D lifters of the UAV study on VGA images: YOLO-MAD (MadLifter) of 10 person boxes
+// on a depth image, U-disparity obstacles of a whole disparity image, YOLO & U-disparity of one
+// box. The scene is ray-cast: a camera 1.2 m above a floor, a wall at 9 m, ten people-like
+// blobs 2.5–7 m away, Gaussian depth noise (σ = 1 % of depth) and 3 % dropouts.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "moth/sensor/disparity.hpp"
+#include "moth/sensor/lifter.hpp"
+#include "moth/sensor/mad_lifter.hpp"
+#include "moth/sensor/pinhole_camera.hpp"
+#include "moth/sensor/u_disparity.hpp"
+
+namespace {
+
+struct Blob {
+  double z, x0, x1, y0, y1;
+};
+
+struct Scene {
+  moth::PinholeIntrinsics k{640, 480, 525.0, 525.0, 319.5, 239.5};
+  moth::StereoRig rig{0.12, 525.0};
+  std::vector<Blob> blobs;
+  std::vector<moth::Box2> boxes;
+  moth::Image<float> depth, disparity;
+  moth::Image<std::uint16_t> depth_mm;
+
+  Scene() {
+    const double h = 1.2;
+    for (int i = 0; i < 10; ++i) {
+      const double z = 2.5 + 0.5 * i, x = -1.6 + 0.35 * i;
+      blobs.push_back({z, x - 0.25, x + 0.25, h - 1.75, h});
+    }
+    std::mt19937 rng(1);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    depth = moth::Image<float>(k.width, k.height, 0.0f);
+    depth_mm = moth::Image<std::uint16_t>(k.width, k.height, 0);
+    for (int v = 0; v < k.height; ++v) {
+      for (int u = 0; u < k.width; ++u) {
+        const double rx = (u - k.cx) / k.fx, ry = (v - k.cy) / k.fy;
+        double best = 9.0;
+        if (ry > 0.0) best = std::min(best, h / ry);
+        for (const Blob& b : blobs) {
+          if (rx * b.z >= b.x0 && rx * b.z <= b.x1 && ry * b.z >= b.y0 && ry * b.z <= b.y1) {
+            best = std::min(best, b.z);
+          }
+        }
+        if (uni(rng) < 0.03) continue;
+        const double z = best * (1.0 + 0.01 * noise(rng));
+        depth(u, v) = static_cast<float>(z);
+        depth_mm(u, v) = static_cast<std::uint16_t>(z * 1000.0);
+      }
+    }
+    disparity = moth::disparity_image<float>(depth.view(), 1.0, rig);
+    for (const Blob& b : blobs) {  // detector boxes: the projection plus a 10 % margin
+      const double u0 = k.fx * b.x0 / b.z + k.cx, u1 = k.fx * b.x1 / b.z + k.cx;
+      const double v0 = k.fy * b.y0 / b.z + k.cy, v1 = k.fy * b.y1 / b.z + k.cy;
+      const double mu = 0.1 * (u1 - u0), mv = 0.1 * (v1 - v0);
+      boxes.push_back(moth::Box2::from_corners(u0 - mu, v0 - mv, u1 + mu, v1 + mv));
+    }
+  }
+};
+
+const Scene& scene() {
+  static const Scene s;
+  return s;
+}
+
+double box_pixels(const Scene& s) {
+  double n = 0;
+  for (const moth::Box2& b : s.boxes) n += b.area();
+  return n;
+}
+
+// YOLO-MAD of the ten boxes (n = 15), float metres; arg 0: pixel_stride, arg 1: keep_pixels.
+void BM_MadLift10Boxes(benchmark::State& state) {
+  const Scene& s = scene();
+  const moth::PinholeCamera camera(s.k);
+  moth::MadLifter lifter(moth::MadLifterParams{.pixel_stride = static_cast<int>(state.range(0)),
+                                               .keep_pixels = state.range(1) != 0});
+  const moth::RangeImage range = moth::RangeImage::depth(s.depth.view());
+  moth::LiftResult out;
+  int lifted = 0;
+  for (auto _ : state) {
+    lifted = 0;
+    for (const moth::Box2& b : s.boxes) lifted += lifter.lift_into(b, range, camera, out) ? 1 : 0;
+    benchmark::DoNotOptimize(out.position);
+  }
+  state.counters["lifted"] = lifted;
+  state.counters["box_px"] = box_pixels(s);
+}
+BENCHMARK(BM_MadLift10Boxes)
+    ->Args({1, 1})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Unit(benchmark::kMicrosecond);
+
+// The same through the Lifter concept's optional-returning lift (allocates each result).
+void BM_MadLift10BoxesOptional(benchmark::State& state) {
+  const Scene& s = scene();
+  const moth::PinholeCamera camera(s.k);
+  moth::MadLifter lifter;
+  const moth::RangeImage range = moth::RangeImage::depth(s.depth.view());
+  for (auto _ : state) {
+    for (const moth::Box2& b : s.boxes) benchmark::DoNotOptimize(lifter.lift(b, range, camera));
+  }
+}
+BENCHMARK(BM_MadLift10BoxesOptional)->Unit(benchmark::kMicrosecond);
+
+// YOLO-MAD of the ten boxes on uint16 millimetres.
+void BM_MadLift10BoxesU16(benchmark::State& state) {
+  const Scene& s = scene();
+  const moth::PinholeCamera camera(s.k);
+  moth::MadLifter lifter;
+  const moth::RangeImage range = moth::RangeImage::depth(s.depth_mm.view(), 0.001);
+  moth::LiftResult out;
+  for (auto _ : state) {
+    for (const moth::Box2& b : s.boxes)
+      benchmark::DoNotOptimize(lifter.lift_into(b, range, camera, out));
+  }
+}
+BENCHMARK(BM_MadLift10BoxesU16)->Unit(benchmark::kMicrosecond);
+
+moth::UDisparityParams u_params(bool ground) {
+  moth::UDisparityParams p;
+  p.bin_width = 1.0;
+  p.max_disparity = 64.0;
+  p.ground.enabled = ground;
+  return p;
+}
+
+// U-disparity obstacles of the whole VGA disparity image; arg: V-disparity floor removal.
+void BM_UDisparityVga(benchmark::State& state) {
+  const Scene& s = scene();
+  const moth::PinholeCamera camera(s.k);
+  moth::UDisparityLifter lifter(u_params(state.range(0) != 0));
+  const moth::RangeImage range = moth::RangeImage::disparity(s.disparity.view(), s.rig);
+  std::size_t found = 0;
+  for (auto _ : state) {
+    found = lifter.obstacles(range, camera).size();
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["obstacles"] = static_cast<double>(found);
+  state.counters["floor"] = lifter.ground_line() ? 1 : 0;
+}
+BENCHMARK(BM_UDisparityVga)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+
+// YOLO & U-disparity of the ten boxes (the box's U-disparity, floor from its rows).
+void BM_UDisparity10Boxes(benchmark::State& state) {
+  const Scene& s = scene();
+  const moth::PinholeCamera camera(s.k);
+  moth::UDisparityLifter lifter(u_params(true));
+  const moth::RangeImage range = moth::RangeImage::disparity(s.disparity.view(), s.rig);
+  int lifted = 0;
+  for (auto _ : state) {
+    lifted = 0;
+    for (const moth::Box2& b : s.boxes) lifted += lifter.lift(b, range, camera) ? 1 : 0;
+  }
+  state.counters["lifted"] = lifted;
+}
+BENCHMARK(BM_UDisparity10Boxes)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
