@@ -83,7 +83,7 @@ void BM_MadLift10Boxes(benchmark::State& state) {
   const moth::PinholeCamera camera(s.k);
   moth::MadLifter lifter(moth::MadLifterParams{.pixel_stride = static_cast<int>(state.range(0)),
                                                .keep_pixels = state.range(1) != 0});
-  const moth::RangeImage range = moth::RangeImage::depth(s.depth.view());
+  const moth::DepthOrDisparity range = moth::DepthOrDisparity::depth(s.depth.view());
   moth::LiftResult out;
   int lifted = 0;
   for (auto _ : state) {
@@ -105,7 +105,7 @@ void BM_MadLift10BoxesOptional(benchmark::State& state) {
   const Scene& s = scene();
   const moth::PinholeCamera camera(s.k);
   moth::MadLifter lifter;
-  const moth::RangeImage range = moth::RangeImage::depth(s.depth.view());
+  const moth::DepthOrDisparity range = moth::DepthOrDisparity::depth(s.depth.view());
   for (auto _ : state) {
     for (const moth::Box2& b : s.boxes) benchmark::DoNotOptimize(lifter.lift(b, range, camera));
   }
@@ -117,7 +117,7 @@ void BM_MadLift10BoxesU16(benchmark::State& state) {
   const Scene& s = scene();
   const moth::PinholeCamera camera(s.k);
   moth::MadLifter lifter;
-  const moth::RangeImage range = moth::RangeImage::depth(s.depth_mm.view(), 0.001);
+  const moth::DepthOrDisparity range = moth::DepthOrDisparity::depth(s.depth_mm.view(), 0.001);
   moth::LiftResult out;
   for (auto _ : state) {
     for (const moth::Box2& b : s.boxes)
@@ -139,7 +139,7 @@ void BM_UDisparityVga(benchmark::State& state) {
   const Scene& s = scene();
   const moth::PinholeCamera camera(s.k);
   moth::UDisparityLifter lifter(u_params(state.range(0) != 0));
-  const moth::RangeImage range = moth::RangeImage::disparity(s.disparity.view(), s.rig);
+  const moth::DepthOrDisparity range = moth::DepthOrDisparity::disparity(s.disparity.view(), s.rig);
   std::size_t found = 0;
   for (auto _ : state) {
     found = lifter.obstacles(range, camera).size();
@@ -155,7 +155,7 @@ void BM_UDisparity10Boxes(benchmark::State& state) {
   const Scene& s = scene();
   const moth::PinholeCamera camera(s.k);
   moth::UDisparityLifter lifter(u_params(true));
-  const moth::RangeImage range = moth::RangeImage::disparity(s.disparity.view(), s.rig);
+  const moth::DepthOrDisparity range = moth::DepthOrDisparity::disparity(s.disparity.view(), s.rig);
   int lifted = 0;
   for (auto _ : state) {
     lifted = 0;

@@ -10,7 +10,7 @@
 struct NotALifter {
   int lift(int box) { return box; }  // wrong signature
 #ifdef MOTH_GOOD_TWIN
-  std::optional<moth::LiftResult> lift(const moth::Box2&, const moth::RangeImage&, const moth::PinholeCamera&) {
+  std::optional<moth::LiftResult> lift(const moth::Box2&, const moth::DepthOrDisparity&, const moth::PinholeCamera&) {
     return std::nullopt;
   }
 #endif

@@ -8,22 +8,22 @@
 
 struct BadLifter {
 #ifdef MOTH_GOOD_TWIN
-  std::optional<moth::LiftResult> lift(const moth::Box2&, const moth::RangeImage&, const moth::PinholeCamera&) {
+  std::optional<moth::LiftResult> lift(const moth::Box2&, const moth::DepthOrDisparity&, const moth::PinholeCamera&) {
     return std::nullopt;
   }
 #else
-  int lift(const moth::Box2&, const moth::RangeImage&, const moth::PinholeCamera&) { return 0; }
+  int lift(const moth::Box2&, const moth::DepthOrDisparity&, const moth::PinholeCamera&) { return 0; }
 #endif
 };
 
 template <class Camera, moth::Lifter<Camera> L>
-bool found(L& lifter, const moth::Box2& box, const moth::RangeImage& range, const Camera& camera) {
+bool found(L& lifter, const moth::Box2& box, const moth::DepthOrDisparity& range, const Camera& camera) {
   return lifter.lift(box, range, camera).has_value();
 }
 
 int main() {
   BadLifter l;
   const moth::PinholeCamera camera(moth::PinholeIntrinsics{4, 4, 2.0, 2.0, 2.0, 2.0});
-  const moth::RangeImage* range = nullptr;
+  const moth::DepthOrDisparity* range = nullptr;
   return found(l, moth::Box2{}, *range, camera) ? 1 : 0;
 }

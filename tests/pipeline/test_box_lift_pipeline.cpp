@@ -17,7 +17,7 @@ namespace {
 using moth::Box2;
 using moth::BoxLiftPipeline;
 using moth::FrameDetection2D;
-using moth::RangeImage;
+using moth::DepthOrDisparity;
 using moth::RecordedDetector;
 using moth::Rigid3d;
 using moth::Timestamp;
@@ -48,7 +48,7 @@ TEST(BoxLiftPipeline, BoxOverFlatPatchGivesItsExactWorldPosition) {
   const Box2 box = box_of(s, patch, 0.0);
   BoxLiftPipeline pipeline(s.camera(),
                            RecordedDetector({FrameDetection2D{0, {box, classes::kPerson, 0.9}}}));
-  const auto& f = pipeline.step(0, RangeImage::depth(depth.view()), camera_pose(), Timestamp{});
+  const auto& f = pipeline.step(0, DepthOrDisparity::depth(depth.view()), camera_pose(), Timestamp{});
   ASSERT_EQ(f.detections.size(), 1u);
   ASSERT_EQ(f.box_detection, std::vector<int>{0});
   const moth::Detection3& d = f.detections[0];
@@ -82,7 +82,7 @@ TEST(BoxLiftPipeline, MadBandRejectsTheWallBehindAPerson) {
                                       box_of(s, torso).max.x(), box_of(s, torso).max.y());
   BoxLiftPipeline pipeline(s.camera(),
                            RecordedDetector({FrameDetection2D{0, {box, classes::kPerson, 1.0}}}));
-  const auto& f = pipeline.step(0, RangeImage::depth(depth.view()), camera_pose(), Timestamp{});
+  const auto& f = pipeline.step(0, DepthOrDisparity::depth(depth.view()), camera_pose(), Timestamp{});
   ASSERT_EQ(f.detections.size(), 1u);
   const moth::LiftResult& lift = f.lifts[0];
   EXPECT_LT(lift.pixels_used, lift.pixels_valid);  // the wall's pixels were valid but dropped
@@ -110,7 +110,7 @@ TEST(BoxLiftPipeline, TracksTwoPeopleOfOneLabelAndADroneApart) {
   }
   BoxLiftPipeline pipeline(s.camera(), RecordedDetector(boxes));
   for (int k = 0; k < 8; ++k) {
-    const auto& f = pipeline.step(0, RangeImage::depth(frames[k].view()), camera_pose(),
+    const auto& f = pipeline.step(0, DepthOrDisparity::depth(frames[k].view()), camera_pose(),
                                   Timestamp::from_seconds(0.1 * k));
     ASSERT_EQ(f.detections.size(), 3u) << "frame " << k;
   }
@@ -146,7 +146,7 @@ TEST(BoxLiftPipeline, LabelsScoresAndEmptyLiftsAreFilteredPerBox) {
                         {0, {inside, classes::kPerson, 0.1}},  // score
                         {0, {Box2::from_corners(500, 10, 520, 30), classes::kPerson, 0.9}}}),
       params);
-  const auto& f = pipeline.step(0, RangeImage::depth(depth.view()), camera_pose(), Timestamp{});
+  const auto& f = pipeline.step(0, DepthOrDisparity::depth(depth.view()), camera_pose(), Timestamp{});
   EXPECT_EQ(f.boxes.size(), 4u);
   EXPECT_EQ(f.box_detection, (std::vector<int>{0, -1, -1, -1}));
   EXPECT_EQ(f.detections.size(), 1u);
@@ -163,7 +163,7 @@ TEST(BoxLiftPipeline, SwappedLifterAndTrackerKeepTheFrameCount) {
   moth::UDisparityParams up;
   up.bin_width = 0.25, up.max_disparity = 32.0, up.min_pixels = 30;
   BoxLiftPipeline first(s.camera(), RecordedDetector(boxes));
-  const RangeImage range = RangeImage::disparity(disp.view(), s.rig);
+  const DepthOrDisparity range = DepthOrDisparity::disparity(disp.view(), s.rig);
   (void)first.step(0, range, camera_pose(), Timestamp::from_seconds(0.0));
   auto second = std::move(first).with_lifter(moth::UDisparityLifter(up));
   const auto& f = second.step(0, range, camera_pose(), Timestamp::from_seconds(0.1));
@@ -182,12 +182,12 @@ TEST(BoxLiftPipeline, BadInputThrows) {
   moth::test::LiftScene s = moth::test::small_scene();
   BoxLiftPipeline pipeline(s.camera(), RecordedDetector{});
   moth::Image<float> small(80, 60, 1.0f);
-  EXPECT_THROW((void)pipeline.step(0, RangeImage::depth(small.view()), camera_pose(), Timestamp{}),
+  EXPECT_THROW((void)pipeline.step(0, DepthOrDisparity::depth(small.view()), camera_pose(), Timestamp{}),
                moth::InvalidArgument);
   const moth::Image<float> depth = s.depth_image();
   Rigid3d bad = camera_pose();
   bad.translation().x() = std::nan("");
-  EXPECT_THROW((void)pipeline.step(0, RangeImage::depth(depth.view()), bad, Timestamp{}),
+  EXPECT_THROW((void)pipeline.step(0, DepthOrDisparity::depth(depth.view()), bad, Timestamp{}),
                moth::InvalidArgument);
   moth::BoxLiftParams p;
   p.min_sigma = 0.0;

@@ -24,7 +24,7 @@ using moth::MadLifter;
 using moth::MadLifterParams;
 using moth::PinholeCamera;
 using moth::PinholeIntrinsics;
-using moth::RangeImage;
+using moth::DepthOrDisparity;
 using moth::StereoRig;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
@@ -49,7 +49,7 @@ struct Reference {
   Eigen::Vector3f lo, hi;
 };
 
-std::optional<Reference> reference_lift(const Box2& box, const RangeImage& range,
+std::optional<Reference> reference_lift(const Box2& box, const DepthOrDisparity& range,
                                         const PinholeCamera& cam, double n_mad) {
   std::vector<float> d;
   std::vector<std::int32_t> idx;
@@ -91,7 +91,7 @@ TEST(MadLifter, FlatPatchAtKnownDepthGivesItsExactPosition) {
     for (int u = 20; u <= 40; ++u) depth(u, v) = 2.5f;
   MadLifter lifter;
   const auto r =
-      lifter.lift(Box2::from_corners(20, 10, 40, 30), RangeImage::depth(depth.view()), cam);
+      lifter.lift(Box2::from_corners(20, 10, 40, 30), DepthOrDisparity::depth(depth.view()), cam);
   ASSERT_TRUE(r);
   // Pixels 20..40 are symmetric about cx = 31.5 only up to one column: medians are exact.
   const double fx = 50.0, cx = 31.5, cy = 23.5;
@@ -117,7 +117,7 @@ TEST(MadLifter, PersonInFrontOfWallKeepsOnlyThePerson) {
     for (int u = 28; u <= 34; ++u) depth(u, v) = 2.02f;
   MadLifter lifter;
   const Box2 box = Box2::from_corners(20, 2, 42, 44);
-  const auto r = lifter.lift(box, RangeImage::depth(depth.view()), cam);
+  const auto r = lifter.lift(box, DepthOrDisparity::depth(depth.view()), cam);
   ASSERT_TRUE(r);
   EXPECT_LT(r->box.size.z(), 0.1);  // the wall's depth is outside the band
   EXPECT_NEAR(r->position.z(), 2.02, 0.021);
@@ -151,10 +151,10 @@ TEST(MadLifter, MatchesTheSortBasedReferenceOnRandomImages) {
     const double n_mad = trial % 3 == 0 ? 15.0 : 0.5 + 3.0 * uni(rng);
     MadLifter lifter(MadLifterParams{.n = n_mad});
     const Image<float> disparity = moth::disparity_image<float>(depth.view(), 1.0, {0.12, 50.0});
-    const RangeImage inputs[] = {RangeImage::depth(depth.view()),
-                                 RangeImage::depth(mm.view(), 0.001),
-                                 RangeImage::disparity(disparity.view(), {0.12, 50.0})};
-    for (const RangeImage& range : inputs) {
+    const DepthOrDisparity inputs[] = {DepthOrDisparity::depth(depth.view()),
+                                 DepthOrDisparity::depth(mm.view(), 0.001),
+                                 DepthOrDisparity::disparity(disparity.view(), {0.12, 50.0})};
+    for (const DepthOrDisparity& range : inputs) {
       const auto ref = reference_lift(box, range, cam, n_mad);
       const auto got = lifter.lift(box, range, cam);
       ASSERT_EQ(ref.has_value(), got.has_value()) << "trial " << trial;
@@ -174,7 +174,7 @@ TEST(MadLifter, PixelStrideReadsEveryKthColumnAndRow) {
   Image<float> depth(64, 48, 3.0f);
   MadLifter lifter(MadLifterParams{.pixel_stride = 4});
   const auto r =
-      lifter.lift(Box2::from_corners(0, 0, 63, 47), RangeImage::depth(depth.view()), cam);
+      lifter.lift(Box2::from_corners(0, 0, 63, 47), DepthOrDisparity::depth(depth.view()), cam);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->pixels_used, 16 * 12);
   for (std::int32_t i : r->pixels) EXPECT_EQ((i % 64) % 4 + (i / 64) % 4, 0);
@@ -184,7 +184,7 @@ TEST(MadLifter, BoxOutsideTheImageOrEmptyAfterClippingGivesTheEmptyResult) {
   const PinholeCamera cam = camera();
   Image<float> depth(64, 48, 2.0f);
   MadLifter lifter;
-  const RangeImage range = RangeImage::depth(depth.view());
+  const DepthOrDisparity range = DepthOrDisparity::depth(depth.view());
   EXPECT_FALSE(lifter.lift(Box2::from_corners(100, 10, 120, 30), range, cam));
   EXPECT_FALSE(lifter.lift(Box2::from_corners(-30, -30, -1, -1), range, cam));
   EXPECT_FALSE(lifter.lift(Box2::from_corners(10.2, 10.2, 10.8, 20), range, cam));  // no centre
@@ -203,11 +203,11 @@ TEST(MadLifter, BoxWithoutValidDepthGivesTheEmptyResult) {
   depth(3, 7) = std::numeric_limits<float>::infinity();
   MadLifter lifter;
   const auto r =
-      lifter.lift(Box2::from_corners(0, 0, 63, 47), RangeImage::depth(depth.view()), cam);
+      lifter.lift(Box2::from_corners(0, 0, 63, 47), DepthOrDisparity::depth(depth.view()), cam);
   EXPECT_FALSE(r);
   Image<std::uint16_t> mm(64, 48, 0);
   EXPECT_FALSE(
-      lifter.lift(Box2::from_corners(0, 0, 63, 47), RangeImage::depth(mm.view(), 0.001), cam));
+      lifter.lift(Box2::from_corners(0, 0, 63, 47), DepthOrDisparity::depth(mm.view(), 0.001), cam));
 }
 
 TEST(MadLifter, NanDepthAndNonPositiveDisparityAreSkipped) {
@@ -219,11 +219,11 @@ TEST(MadLifter, NanDepthAndNonPositiveDisparityAreSkipped) {
   }
   MadLifter lifter;
   const Box2 box = Box2::from_corners(10, 18, 19, 23);  // 10 columns × 6 rows
-  const auto a = lifter.lift(box, RangeImage::depth(depth.view()), cam);
+  const auto a = lifter.lift(box, DepthOrDisparity::depth(depth.view()), cam);
   ASSERT_TRUE(a);
   EXPECT_EQ(a->pixels_valid, 50);
   const StereoRig rig{0.12, 50.0};
-  const auto b = lifter.lift(box, RangeImage::disparity(disparity.view(), rig), cam);
+  const auto b = lifter.lift(box, DepthOrDisparity::disparity(disparity.view(), rig), cam);
   ASSERT_TRUE(b);
   EXPECT_EQ(b->pixels_valid, 30);
   EXPECT_NEAR(b->position.z(), 0.12 * 50.0 / 3.0, 1e-6);
@@ -234,11 +234,11 @@ TEST(MadLifter, MismatchedSizesAndNonFiniteBoxesThrow) {
   Image<float> depth(32, 48, 2.0f);
   MadLifter lifter;
   EXPECT_THROW(
-      (void)lifter.lift(Box2::from_corners(0, 0, 5, 5), RangeImage::depth(depth.view()), cam),
+      (void)lifter.lift(Box2::from_corners(0, 0, 5, 5), DepthOrDisparity::depth(depth.view()), cam),
       moth::InvalidArgument);
   Image<float> ok(64, 48, 2.0f);
   EXPECT_THROW(
-      (void)lifter.lift(Box2::from_corners(0, kNaN, 5, 5), RangeImage::depth(ok.view()), cam),
+      (void)lifter.lift(Box2::from_corners(0, kNaN, 5, 5), DepthOrDisparity::depth(ok.view()), cam),
       moth::InvalidArgument);
 }
 
@@ -248,9 +248,9 @@ TEST(MadLifter, InvalidParametersAndScalesThrow) {
   EXPECT_THROW(MadLifter(MadLifterParams{.min_pixels = 0}), moth::InvalidArgument);
   EXPECT_THROW(MadLifter(MadLifterParams{.pixel_stride = 0}), moth::InvalidArgument);
   Image<std::uint16_t> mm(4, 4, 1000);
-  EXPECT_THROW((void)RangeImage::depth(mm.view(), 0.0), moth::InvalidArgument);
+  EXPECT_THROW((void)DepthOrDisparity::depth(mm.view(), 0.0), moth::InvalidArgument);
   Image<float> d(4, 4, 1.0f);
-  EXPECT_THROW((void)RangeImage::disparity(d.view(), StereoRig{0.0, 50.0}), moth::InvalidArgument);
+  EXPECT_THROW((void)DepthOrDisparity::disparity(d.view(), StereoRig{0.0, 50.0}), moth::InvalidArgument);
 }
 
 TEST(Disparity, DepthAndDisparityConvertBothWaysAndInvalidMapsToZero) {

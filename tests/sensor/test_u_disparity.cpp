@@ -16,7 +16,7 @@ namespace {
 
 using moth::Box2;
 using moth::Image;
-using moth::RangeImage;
+using moth::DepthOrDisparity;
 using moth::UDisparityLifter;
 using moth::UDisparityParams;
 
@@ -50,7 +50,7 @@ TEST(UDisparity, ColumnHistogramsMatchBruteForce) {
   UDisparityParams p = scene_params();
   p.ground.enabled = false;
   UDisparityLifter lifter(p);
-  (void)lifter.obstacles(RangeImage::disparity(disp.view(), s.rig), cam);
+  (void)lifter.obstacles(DepthOrDisparity::disparity(disp.view(), s.rig), cam);
   const moth::UDisparityMap map = lifter.u_disparity();
   ASSERT_EQ(map.columns, 160);
   ASSERT_EQ(map.bins, 128);
@@ -68,7 +68,7 @@ TEST(UDisparity, VDisparityFindsTheFloorLine) {
   const moth::test::LiftScene s = person_scene();
   const Image<float> disp = s.disparity_image();
   UDisparityLifter lifter(scene_params());
-  (void)lifter.obstacles(RangeImage::disparity(disp.view(), s.rig), s.camera());
+  (void)lifter.obstacles(DepthOrDisparity::disparity(disp.view(), s.rig), s.camera());
   ASSERT_TRUE(lifter.ground_line());
   // Floor y = h: d = f·B / z = B·(v − cy) / h.
   EXPECT_NEAR(lifter.ground_line()->slope, 0.12, 0.01);
@@ -80,7 +80,7 @@ TEST(UDisparity, ObstaclesAreThePersonAndTheWallNotTheFloor) {
   const moth::test::LiftScene s = person_scene();
   const Image<float> disp = s.disparity_image();
   UDisparityLifter lifter(scene_params());
-  const auto& obstacles = lifter.obstacles(RangeImage::disparity(disp.view(), s.rig), s.camera());
+  const auto& obstacles = lifter.obstacles(DepthOrDisparity::disparity(disp.view(), s.rig), s.camera());
   ASSERT_EQ(obstacles.size(), 2u);
   // Most pixels first: the wall, then the person.
   EXPECT_NEAR(obstacles[0].position.z(), 8.0, 1e-3);
@@ -95,7 +95,7 @@ TEST(UDisparity, ObstaclesAreThePersonAndTheWallNotTheFloor) {
   UDisparityParams no_floor = scene_params();
   no_floor.ground.enabled = false;
   UDisparityLifter raw(no_floor);
-  const auto& merged = raw.obstacles(RangeImage::disparity(disp.view(), s.rig), s.camera());
+  const auto& merged = raw.obstacles(DepthOrDisparity::disparity(disp.view(), s.rig), s.camera());
   ASSERT_FALSE(merged.empty());
   EXPECT_GT(merged[0].box.size.z(), 0.3);
   EXPECT_LT(obstacles[0].box.size.z(), 1e-3);
@@ -109,12 +109,12 @@ TEST(UDisparity, BoxRestrictedLiftIsThePersonFromDepthOrDisparity) {
   UDisparityLifter lifter(p);
   // A detector's box around the person with background on both sides and the floor below.
   const Box2 box = Box2::from_corners(60, 25, 100, 105);
-  const auto a = lifter.lift(box, RangeImage::disparity(disp.view(), s.rig), s.camera());
+  const auto a = lifter.lift(box, DepthOrDisparity::disparity(disp.view(), s.rig), s.camera());
   ASSERT_TRUE(a);
   EXPECT_NEAR(a->position.z(), 4.0, 1e-3);
   EXPECT_NEAR(a->box.size.x(), 0.5, 0.06);
   EXPECT_NEAR(a->box.size.z(), 0.0, 1e-3);
-  const auto b = lifter.lift(box, RangeImage::depth(depth.view()), s.camera());
+  const auto b = lifter.lift(box, DepthOrDisparity::depth(depth.view()), s.camera());
   ASSERT_TRUE(b);
   EXPECT_NEAR((a->position - b->position).norm(), 0.0, 1e-4);
   EXPECT_EQ(a->pixels_used, b->pixels_used);
@@ -123,7 +123,7 @@ TEST(UDisparity, BoxRestrictedLiftIsThePersonFromDepthOrDisparity) {
   whole.restrict_to_box = false;
   UDisparityLifter w(whole);
   const Box2 tight = Box2::from_corners(66, 27, 93, 100);
-  const auto c = w.lift(tight, RangeImage::disparity(disp.view(), s.rig), s.camera());
+  const auto c = w.lift(tight, DepthOrDisparity::disparity(disp.view(), s.rig), s.camera());
   ASSERT_TRUE(c);
   EXPECT_NEAR(c->position.z(), 4.0, 1e-3);
 }
@@ -132,24 +132,24 @@ TEST(UDisparity, BadInputGivesTheEmptyResultOrThrows) {
   const moth::test::LiftScene s = person_scene();
   const Image<float> depth = s.depth_image(), disp = s.disparity_image();
   UDisparityLifter lifter(scene_params());
-  const RangeImage range = RangeImage::disparity(disp.view(), s.rig);
+  const DepthOrDisparity range = DepthOrDisparity::disparity(disp.view(), s.rig);
   EXPECT_FALSE(lifter.lift(Box2::from_corners(200, 10, 220, 30), range, s.camera()));  // outside
   EXPECT_FALSE(lifter.lift(Box2::from_corners(5.2, 5.2, 5.8, 9), range, s.camera()));  // no centre
   // No valid disparity: zero, negative and NaN are skipped.
   Image<float> bad(160, 120, 0.0f);
   for (int u = 0; u < 160; ++u) bad(u, 3) = -1.0f, bad(u, 4) = kNaN;
   EXPECT_FALSE(lifter.lift(Box2::from_corners(0, 0, 159, 119),
-                           RangeImage::disparity(bad.view(), s.rig), s.camera()));
-  EXPECT_TRUE(lifter.obstacles(RangeImage::disparity(bad.view(), s.rig), s.camera()).empty());
+                           DepthOrDisparity::disparity(bad.view(), s.rig), s.camera()));
+  EXPECT_TRUE(lifter.obstacles(DepthOrDisparity::disparity(bad.view(), s.rig), s.camera()).empty());
   // A depth image without depth_rig, and mismatched sizes.
   EXPECT_THROW((void)lifter.lift(Box2::from_corners(60, 25, 100, 105),
-                                 RangeImage::depth(depth.view()), s.camera()),
+                                 DepthOrDisparity::depth(depth.view()), s.camera()),
                moth::InvalidArgument);
   Image<float> small(80, 120, 1.0f);
   EXPECT_THROW((void)lifter.lift(Box2::from_corners(0, 0, 5, 5),
-                                 RangeImage::disparity(small.view(), s.rig), s.camera()),
+                                 DepthOrDisparity::disparity(small.view(), s.rig), s.camera()),
                moth::InvalidArgument);
-  EXPECT_THROW((void)lifter.obstacles(RangeImage::disparity(small.view(), s.rig), s.camera()),
+  EXPECT_THROW((void)lifter.obstacles(DepthOrDisparity::disparity(small.view(), s.rig), s.camera()),
                moth::InvalidArgument);
 }
 

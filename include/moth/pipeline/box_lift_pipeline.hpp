@@ -118,7 +118,7 @@ template <CameraModel Camera, class Detector, class LifterT = MadLifter,
 class BoxLiftPipeline {
   static_assert(Lifter<LifterT, Camera>,
                 "BoxLiftPipeline: LifterT must model moth::Lifter<Camera>: "
-                "l.lift(const Box2&, const RangeImage&, const Camera&) -> "
+                "l.lift(const Box2&, const DepthOrDisparity&, const Camera&) -> "
                 "std::optional<LiftResult>");
   static_assert(MultiObjectTracker<TrackerT>,
                 "BoxLiftPipeline: TrackerT must model moth::MultiObjectTracker: member types "
@@ -181,8 +181,9 @@ class BoxLiftPipeline {
   /// previous steps. Throws `InvalidArgument`, with the tracker unchanged, for a range image of
   /// the wrong size, a non-finite pose, or `t` earlier than the previous frame.
   template <class Image>
-  const Frame& step(const Image& image, const RangeImage& range, const Rigid3d& T_world_camera,
-                    Timestamp t, std::optional<std::int64_t> frame = std::nullopt) {
+  const Frame& step(const Image& image, const DepthOrDisparity& range,
+                    const Rigid3d& T_world_camera, Timestamp t,
+                    std::optional<std::int64_t> frame = std::nullopt) {
     static_assert(Detector2D<Detector, Image>,
                   "BoxLiftPipeline: Detector must model moth::Detector2D<Image> for this image "
                   "type: d.detect(const Image&, std::int64_t frame) -> "

@@ -13,7 +13,7 @@
 /// the pixels whose centres (u, v) satisfy x1 ≤ u ≤ x2 and y1 ≤ v ≤ y2 (so (0, 0, w − 1,
 /// h − 1) is the whole image), clipped to the image.
 ///
-/// Inputs are `RangeImage`s, views that say what their pixels measure: z-depth (`float`, or
+/// Inputs are `DepthOrDisparity`s, views that say what their pixels measure: z-depth (`float`, or
 /// `uint16_t` with a scale such as 0.001 m per unit) or disparity (`float` pixels, with the
 /// rig's baseline and focal length). Depth values that are 0, negative, NaN or infinite and
 /// disparities ≤ 0 or NaN are invalid and skipped.
@@ -35,8 +35,8 @@
 
 namespace moth {
 
-/// What a `RangeImage`'s pixels measure.
-enum class RangeKind : std::uint8_t {
+/// What a `DepthOrDisparity`'s pixels measure.
+enum class DepthOrDisparityKind : std::uint8_t {
   kDepthFloat,      ///< `float` z-depth × `metres_per_unit`.
   kDepthU16,        ///< `uint16_t` z-depth × `metres_per_unit` (0 = none).
   kDisparityFloat,  ///< `float` disparity, pixels, with a `StereoRig`.
@@ -44,42 +44,45 @@ enum class RangeKind : std::uint8_t {
 
 /// A non-owning view of a depth or disparity image and how to read it (see the file comment).
 /// Cheap to copy; the pixels must outlive it.
-class RangeImage {
+class DepthOrDisparity {
  public:
   /// z-depth in `float`, `metres_per_unit` metres per unit (1 for metres). Throws
   /// `InvalidArgument` for a scale that is not finite and > 0.
-  [[nodiscard]] static RangeImage depth(ImageView<const float> z, double metres_per_unit = 1.0) {
-    require_positive("RangeImage::depth: metres_per_unit", metres_per_unit);
-    RangeImage r(RangeKind::kDepthFloat, z.width(), z.height());
+  [[nodiscard]] static DepthOrDisparity depth(ImageView<const float> z,
+                                              double metres_per_unit = 1.0) {
+    require_positive("DepthOrDisparity::depth: metres_per_unit", metres_per_unit);
+    DepthOrDisparity r(DepthOrDisparityKind::kDepthFloat, z.width(), z.height());
     r.f32_ = z;
     r.scale_ = static_cast<float>(metres_per_unit);
     return r;
   }
   /// z-depth in `uint16_t`, `metres_per_unit` metres per unit (no default: 0.001 for
   /// millimetres, 0.0002 for some sensors). Throws `InvalidArgument` for a bad scale.
-  [[nodiscard]] static RangeImage depth(ImageView<const std::uint16_t> z, double metres_per_unit) {
-    require_positive("RangeImage::depth: metres_per_unit", metres_per_unit);
-    RangeImage r(RangeKind::kDepthU16, z.width(), z.height());
+  [[nodiscard]] static DepthOrDisparity depth(ImageView<const std::uint16_t> z,
+                                              double metres_per_unit) {
+    require_positive("DepthOrDisparity::depth: metres_per_unit", metres_per_unit);
+    DepthOrDisparity r(DepthOrDisparityKind::kDepthU16, z.width(), z.height());
     r.u16_ = z;
     r.scale_ = static_cast<float>(metres_per_unit);
     return r;
   }
   /// Disparity in pixels of the rectified rig `rig`. Throws `InvalidArgument` for a bad rig.
-  [[nodiscard]] static RangeImage disparity(ImageView<const float> d, const StereoRig& rig) {
+  [[nodiscard]] static DepthOrDisparity disparity(ImageView<const float> d, const StereoRig& rig) {
     rig.validate();
-    RangeImage r(RangeKind::kDisparityFloat, d.width(), d.height());
+    DepthOrDisparity r(DepthOrDisparityKind::kDisparityFloat, d.width(), d.height());
     r.f32_ = d;
     r.rig_ = rig;
     r.scale_ = static_cast<float>(rig.fb());
     return r;
   }
 
-  [[nodiscard]] RangeKind kind() const noexcept { return kind_; }
+  [[nodiscard]] DepthOrDisparityKind kind() const noexcept { return kind_; }
   [[nodiscard]] int width() const noexcept { return width_; }
   [[nodiscard]] int height() const noexcept { return height_; }
   /// The rig of a disparity image (unset for depth images).
   [[nodiscard]] std::optional<StereoRig> rig() const noexcept {
-    return kind_ == RangeKind::kDisparityFloat ? std::optional<StereoRig>(rig_) : std::nullopt;
+    return kind_ == DepthOrDisparityKind::kDisparityFloat ? std::optional<StereoRig>(rig_)
+                                                          : std::nullopt;
   }
 
   /// Calls `f(view, decode)` with the typed view and a decoder `float decode(pixel)` giving the
@@ -90,14 +93,14 @@ class RangeImage {
     constexpr float kMax = std::numeric_limits<float>::max();
     const float s = scale_;
     switch (kind_) {
-      case RangeKind::kDepthU16:
+      case DepthOrDisparityKind::kDepthU16:
         return f(u16_, [s](std::uint16_t raw) { return static_cast<float>(raw) * s; });
-      case RangeKind::kDisparityFloat:
+      case DepthOrDisparityKind::kDisparityFloat:
         return f(f32_, [s](float d) {
           const float z = s / d;  // d ≤ 0 gives ≤ 0 or -inf, NaN stays NaN: all rejected
           return d > 0.0f && z <= kMax ? z : 0.0f;
         });
-      case RangeKind::kDepthFloat:
+      case DepthOrDisparityKind::kDepthFloat:
       default:
         return f(f32_, [s](float raw) {
           const float z = raw * s;
@@ -112,7 +115,7 @@ class RangeImage {
   template <class F>
   decltype(auto) visit_disparity(double fb, F&& f) const {
     constexpr float kMax = std::numeric_limits<float>::max();
-    if (kind_ == RangeKind::kDisparityFloat && fb == rig_.fb()) {
+    if (kind_ == DepthOrDisparityKind::kDisparityFloat && fb == rig_.fb()) {
       return f(f32_, [](float d) { return d > 0.0f && d <= kMax ? d : 0.0f; });
     }
     const float target = static_cast<float>(fb);
@@ -130,9 +133,10 @@ class RangeImage {
   }
 
  private:
-  RangeImage(RangeKind kind, int width, int height) : kind_(kind), width_(width), height_(height) {}
+  DepthOrDisparity(DepthOrDisparityKind kind, int width, int height)
+      : kind_(kind), width_(width), height_(height) {}
 
-  RangeKind kind_ = RangeKind::kDepthFloat;
+  DepthOrDisparityKind kind_ = DepthOrDisparityKind::kDepthFloat;
   int width_ = 0;
   int height_ = 0;
   ImageView<const float> f32_;
@@ -159,14 +163,14 @@ struct LiftResult {
 };
 
 /// A lifter for camera model `Camera`. Required, for `L& l`:
-/// `l.lift(const Box2& box, const RangeImage& range, const Camera& camera)` →
+/// `l.lift(const Box2& box, const DepthOrDisparity& range, const Camera& camera)` →
 /// `std::optional<LiftResult>`: nullopt is the documented empty result (the box is outside the
 /// image or empty after clipping, holds no valid depth, or the method finds no object in it);
 /// throws `InvalidArgument` when the range image's size differs from the camera's or the box has
 /// non-finite coordinates. `lift` may reuse scratch buffers (hence non-const).
 template <class L, class Camera>
 concept Lifter = CameraModel<Camera> &&
-    requires(L& l, const Box2& box, const RangeImage& range, const Camera& camera) {
+    requires(L& l, const Box2& box, const DepthOrDisparity& range, const Camera& camera) {
   { l.lift(box, range, camera) } -> std::convertible_to<std::optional<LiftResult>>;
 };
 
@@ -204,7 +208,7 @@ namespace detail {
 
 /// Throws unless the range image and the camera have the same size.
 template <class Camera>
-void require_same_size(const char* who, const RangeImage& range, const Camera& camera) {
+void require_same_size(const char* who, const DepthOrDisparity& range, const Camera& camera) {
   if (range.width() != static_cast<int>(camera.width()) ||
       range.height() != static_cast<int>(camera.height())) {
     raise_invalid(who, ": the range image is ", range.width(), "x", range.height(),

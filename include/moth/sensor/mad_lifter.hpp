@@ -66,7 +66,7 @@ class MadLifter {
 
   /// Lifts `box` (see `Lifter` for the empty result and the errors).
   template <CameraModel Camera>
-  [[nodiscard]] std::optional<LiftResult> lift(const Box2& box, const RangeImage& range,
+  [[nodiscard]] std::optional<LiftResult> lift(const Box2& box, const DepthOrDisparity& range,
                                                const Camera& camera) {
     LiftResult out;
     if (!lift_into(box, range, camera, out)) return std::nullopt;
@@ -76,7 +76,8 @@ class MadLifter {
   /// As `lift`, into `out` (its vectors' capacity is reused); false for the empty result, with
   /// `out` then unspecified.
   template <CameraModel Camera>
-  bool lift_into(const Box2& box, const RangeImage& range, const Camera& camera, LiftResult& out) {
+  bool lift_into(const Box2& box, const DepthOrDisparity& range, const Camera& camera,
+                 LiftResult& out) {
     detail::require_same_size("MadLifter::lift", range, camera);
     const PixelRect r = clip_box(box, range.width(), range.height());
     out.pixels.clear();
@@ -120,7 +121,7 @@ class MadLifter {
  private:
   // The valid depths of the rectangle (every pixel_stride-th column and row) and their pixel
   // indices, in raster order.
-  void gather(const PixelRect& r, const RangeImage& range) {
+  void gather(const PixelRect& r, const DepthOrDisparity& range) {
     depth_.clear();
     index_.clear();
     const int step = p_.pixel_stride, w = range.width();

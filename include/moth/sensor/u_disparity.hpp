@@ -151,7 +151,7 @@ class UDisparityLifter {
   /// Every obstacle segment of the image, most pixels first (valid until the next call).
   /// Throws `InvalidArgument` for a size mismatch or a depth image without `depth_rig`.
   template <CameraModel Camera>
-  const std::vector<LiftResult>& obstacles(const RangeImage& range, const Camera& camera) {
+  const std::vector<LiftResult>& obstacles(const DepthOrDisparity& range, const Camera& camera) {
     detail::require_same_size("UDisparityLifter::obstacles", range, camera);
     const PixelRect all{0, 0, range.width() - 1, range.height() - 1};
     analyse(range, camera, all, all, nullptr);
@@ -160,7 +160,7 @@ class UDisparityLifter {
 
   /// One object for `box` (see the file comment and `Lifter`).
   template <CameraModel Camera>
-  [[nodiscard]] std::optional<LiftResult> lift(const Box2& box, const RangeImage& range,
+  [[nodiscard]] std::optional<LiftResult> lift(const Box2& box, const DepthOrDisparity& range,
                                                const Camera& camera) {
     detail::require_same_size("UDisparityLifter::lift", range, camera);
     const PixelRect r = clip_box(box, range.width(), range.height());
@@ -193,7 +193,7 @@ class UDisparityLifter {
   // g: rows and columns read for the ground line; m: the U-disparity region (inside g).
   // box: when given, each segment's pixels inside it are counted into in_box_.
   template <class Camera>
-  void analyse(const RangeImage& range, const Camera& camera, const PixelRect& g,
+  void analyse(const DepthOrDisparity& range, const Camera& camera, const PixelRect& g,
                const PixelRect& m, const PixelRect* box) {
     double fb = 0.0;
     if (const auto rig = range.rig()) {
