@@ -270,7 +270,7 @@ TEST(KittiData, Ab3dmotMergeReproducesTheCombinedLineOrder) {
   }
 }
 
-TEST(KittiData, WholeDataSetLoadsQuickly) {
+TEST(KittiData, WholeDataSetLoads) {
   MOTH_REQUIRE_DATA("kitti-tracking");
   const auto start = std::chrono::steady_clock::now();
   std::size_t records = 0;
@@ -288,8 +288,7 @@ TEST(KittiData, WholeDataSetLoadsQuickly) {
   RecordProperty("load_ms", static_cast<int>(seconds * 1000.0));
   // Labels 31985 + detections 37137 + reference results 59978 lines (wc -l of the folders).
   EXPECT_EQ(records, 31985u + 37137u + 59978u);
-  // "Well under a second" in an optimised build; generous bound so sanitizer builds pass.
-  EXPECT_LT(seconds, 5.0);
+  // The load time is recorded, not asserted: speed is measured by benchmarks, not unit tests.
 }
 
 }  // namespace

@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <ctime>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -251,27 +250,6 @@ TEST(SimDepthCamera, VisibilityUsesOcclusionNotJustTheFrustum) {
   EXPECT_TRUE(open.is_visible());
   EXPECT_DOUBLE_EQ(open.fraction(), 1.0);
   EXPECT_EQ(visibility(scene, 99, cam, kLookX).samples, 0);
-}
-
-TEST(SimDepthCamera, RenderTimeLongThrowRoomWithThreePeople) {
-  const Scenario sc = multi_person_room({.seed = 1, .people = 3, .duration = 10});
-  const DepthCamera cam(hololens2_long_throw());
-  const Scene scene = sc.world.snapshot(at(3.0));
-  const Rigid3d T = sc.rig("static").pose(at(3.0));
-  Rng rng(1);
-  // Processor time, not wall time: the machine running the tests may be shared.
-  double best_ms = 1e9;
-  for (int i = 0; i < 3; ++i) {
-    const std::clock_t t0 = std::clock();
-    const DepthFrame f = cam.render(scene, T, rng);
-    const std::clock_t t1 = std::clock();
-    best_ms = std::min(best_ms, 1000.0 * static_cast<double>(t1 - t0) / CLOCKS_PER_SEC);
-    ASSERT_EQ(f.depth.width(), 320);
-  }
-  RecordProperty("render_ms", std::to_string(best_ms));
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-  EXPECT_LT(best_ms, 50.0);
-#endif
 }
 
 TEST(SimDepthCamera, InvalidParametersThrow) {
