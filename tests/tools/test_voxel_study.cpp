@@ -26,8 +26,11 @@ constexpr bool kSanitized = false;
 // for 97 s. The goal of the voxel issue: with the map frozen after mapping, mean total error
 // below 0.10 m and moving error below 0.12 m (the study: 0.112 / 0.140 m), the largest error
 // below the study's, no false tracks, and at least the study's detection rate (472 / 97 s).
-// Table 1's bounds for one configuration against the study's column for it.
-void expect_beats(const VoxelStudyRun& run, const StudyTableColumn& study, std::int64_t max_tracks) {
+// Table 1's bounds for one configuration against the study's column for it. These are levels
+// on simulated frames (exact head pose, no latency, simulator ground truth), not a comparison
+// with the study's real-data numbers, which remain targets under matched conditions (the HMD
+// evaluation issue adds pose error, latency and marker ground truth).
+void expect_table1_levels(const VoxelStudyRun& run, const StudyTableColumn& study, std::int64_t max_tracks) {
   SCOPED_TRACE(run.map_updates ? "map updates" : "no map updates");
   EXPECT_LT(run.position.total.mean, 0.10);
   EXPECT_LT(run.position.moving.mean, 0.12);
@@ -38,17 +41,17 @@ void expect_beats(const VoxelStudyRun& run, const StudyTableColumn& study, std::
   EXPECT_LE(run.tracks, max_tracks) << "one person walking and stopping in view";
 }
 
-TEST(VoxelStudy, BeatsTheStudysTable1WithoutMapUpdates) {
+TEST(VoxelStudy, ReachesTable1LevelsOnSimulatedFrames) {
   if (kSanitized) GTEST_SKIP() << "slow under sanitizers; the unsanitized build runs it";
   VoxelStudyOptions o;  // StudyProtocol::kTracking: 30 s mapping, 97 s walk
   const VoxelStudyReport r = run_voxel_study(o);
   EXPECT_EQ(r.possible_frames, 485) << "the person stays in view throughout";
-  expect_beats(r.without_updates, kStudyVoxelNoUpdates, 2);
+  expect_table1_levels(r.without_updates, kStudyVoxelNoUpdates, 2);
   // With map updates, candidates are held out of the map while the person stands (the
   // differencer's hold_frames): the same accuracy, and at least the study's detection rate
   // (455 / 97 s) — with the literal rule the map absorbs the person at every stop, and stops
   // must not end the track.
-  expect_beats(r.with_updates, kStudyVoxelWithUpdates, 3);
+  expect_table1_levels(r.with_updates, kStudyVoxelWithUpdates, 3);
 }
 
 // The study's Experiment 1: the person enters and leaves the view six times. One track per
