@@ -20,6 +20,7 @@
 #include "moth/core/error.hpp"
 #include "moth/core/point_cloud.hpp"
 #include "moth/segment/ground_estimator.hpp"
+#include "moth/segment/impl/finite_points.hpp"
 #include "moth/segment/impl/plane_fit.hpp"
 
 namespace moth {
@@ -99,17 +100,7 @@ GroundSegmentation RansacGroundPlane::estimate(const C& cloud) const {
   out.is_ground.assign(n, 0);
   std::vector<Eigen::Vector3f> pts;
   std::vector<std::uint32_t> index;
-  pts.reserve(n);
-  index.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f p = traits::point(cloud, i);
-    if (!p.allFinite()) {
-      ++out.invalid_points;
-      continue;
-    }
-    pts.push_back(p);
-    index.push_back(static_cast<std::uint32_t>(i));
-  }
+  out.invalid_points = detail::gather_finite_points(cloud, {}, pts, index).invalid;
   const auto m = static_cast<std::uint32_t>(pts.size());
   if (m < 3) return out;
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "moth/core/error.hpp"
+#include "moth/segment/impl/finite_points.hpp"
 #include "moth/segment/point_clusterer.hpp"
 
 namespace moth::detail {
@@ -354,24 +355,9 @@ template <class C>
 void gather_points(const C& cloud, std::span<const std::uint8_t> skip,
                    std::vector<Eigen::Vector3f>& pts, std::vector<std::uint32_t>& index,
                    PointClusters& out) {
-  const std::size_t n = traits::size(cloud);
-  pts.clear();
-  index.clear();
-  pts.reserve(n);
-  index.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!skip.empty() && skip[i]) {
-      ++out.masked_points;
-      continue;
-    }
-    const Eigen::Vector3f p = traits::point(cloud, i);
-    if (!p.allFinite()) {
-      ++out.invalid_points;
-      continue;
-    }
-    pts.push_back(p);
-    index.push_back(static_cast<std::uint32_t>(i));
-  }
+  const GatherCounts counts = gather_finite_points(cloud, skip, pts, index);
+  out.masked_points += counts.masked;
+  out.invalid_points += counts.invalid;
 }
 
 /// Turns the components of the points' cells into clusters of original indices: ordered by
