@@ -28,7 +28,9 @@ void SimTrackingOptions::validate() const {
   if (!(gate_probability > 0.0 && gate_probability < 1.0)) {
     raise_invalid("SimTrackingOptions.gate_probability = ", gate_probability, " must be in (0, 1)");
   }
-  tracker_params().validate();
+  // The tracker's own fields are checked above under their option names; what remains of
+  // its parameters is the lifecycle.
+  tracker_params().lifecycle.validate();
 }
 
 // The tracker: Mahalanobis cost, also gated by distance (a coasting track's covariance grows,

@@ -182,8 +182,7 @@ class VoxelMotionPipeline {
   /// `config.map`, and so on. Stages of other types: build this pipeline, then `with_...`.
   explicit VoxelMotionPipeline(VoxelMotionPreset<Camera> preset) requires
       std::constructible_from<Map, const HashedOccupancyMapParams&>
-      : VoxelMotionPipeline(std::move(preset.camera),
-                            Map((preset.config.validate(), preset.config.map)), preset.config) {}
+      : VoxelMotionPipeline(std::move(preset.camera), Map(preset.config.map), preset.config) {}
 
   /// The default stages from `camera` and `config`, with `map` (e.g. an OctoMap backend) as
   /// the map; `config.map` is not used, and `map.resolution()` must equal
@@ -332,7 +331,9 @@ class VoxelMotionPipeline {
 
  private:
   // Stage factories of the preset constructors: each default stage from its parameters; a
-  // stage of another type is given with `with_...` instead (a readable error says so).
+  // stage of another type is given with `with_...` instead (a readable error says so). The
+  // whole configuration is validated once, here (the map validates its own parameters when
+  // the preset constructor builds it).
   static Converter make_converter(Camera camera, const VoxelMotionConfig& config) {
     if constexpr (std::constructible_from<Converter, Camera, const DepthToCloudParams&>) {
       config.validate();
