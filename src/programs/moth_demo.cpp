@@ -1,4 +1,4 @@
-// moth-demo: moth's main job on built-in data, three perception pipelines on the simulator, each
+// moth-demo: moth's main job on built-in data, four perception pipelines on the simulator, each
 // scored against ground truth next to its study's real-data numbers:
 // - voxel: people walk in a simulated room seen by a static and a head-mounted rig; the rigs'
 //   simulated HoloLens 2 long-throw depth frames go through the voxel pipeline
@@ -18,12 +18,12 @@
 //             [--duration S] [--rate HZ] [--out DIR] ...
 // Exit codes: 0 done, 1 error while running, 2 bad command line.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <future>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -357,7 +357,7 @@ void humanoid_demo(const moth::HumanoidDemoOptions& o, std::future<moth::Humanoi
 
 int main(int argc, char** argv) {
   CLI::App app{"moth-demo: moth's main job on the built-in simulator"};
-  app.footer("Default: three pipelines on the simulator, each scored against ground truth beside its study:\n"
+  app.footer("Default: four pipelines on the simulator, each scored against ground truth beside its study:\n"
              "voxel (HoloLens 2 depth -> moving voxels -> tracks; pictures), cluster (HMD protocol -> clusters\n"
              "-> tracks), lift (stereo boxes -> YOLO-MAD -> tracks), humanoid (LiDAR scan x camera masks ->\n"
              "person tracks -> track-and-follow).\n"
@@ -367,7 +367,8 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 20240611;
   int people = 4, pictures = 12;
   double duration = 40.0, rate = 5.0, q = 1.0, gate = 0.999;
-  std::string out = "moth-demo-out", pipelines = "voxel,cluster,lift,humanoid";
+  std::string out = "moth-demo-out";
+  std::vector<std::string> pipelines{"voxel", "cluster", "lift", "humanoid"};
   // 50 s: the cluster protocol registers the truth on four stops of the person; a 30 s walk has
   // three (seed 20240611), and the run stops with that error.
   double cluster_seconds = 50.0, lift_scale = 0.5, lift_duration = 0.2;
@@ -375,7 +376,10 @@ int main(int argc, char** argv) {
   app.add_flag("--tracker-only", tracker, "the tracker on a simulated detector instead of the pipelines");
   app.add_flag("--serial", serial,
                "one pipeline at a time (by default lift and humanoid run on a second thread beside voxel and cluster)");
-  app.add_option("--pipelines", pipelines, "comma-separated: voxel, cluster, lift, humanoid")->capture_default_str();
+  app.add_option("--pipelines", pipelines, "comma-separated: voxel, cluster, lift, humanoid")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"voxel", "cluster", "lift", "humanoid"}))
+      ->capture_default_str();
   app.add_option("--cluster-seconds", cluster_seconds, "cluster: the person's walk, s (the study: 97)")
       ->check(CLI::Range(10.0, 600.0))->capture_default_str();
   app.add_option("--lift-scale", lift_scale, "lift: image scale of the 1280 x 720 stereo camera")
@@ -416,23 +420,11 @@ int main(int argc, char** argv) {
       options.gate_probability = gate;
       return tracker_only(options, out);
     }
-    bool voxel = false, cluster = false, lift = false, humanoid = false;
-    std::stringstream list(pipelines);
-    for (std::string name; std::getline(list, name, ',');) {
-      if (name == "voxel") {
-        voxel = true;
-      } else if (name == "cluster") {
-        cluster = true;
-      } else if (name == "lift") {
-        lift = true;
-      } else if (name == "humanoid") {
-        humanoid = true;
-      } else {
-        std::fprintf(stderr, "moth-demo: --pipelines: unknown pipeline '%s' (voxel, cluster, lift, humanoid)\n",
-                     name.c_str());
-        return 2;
-      }
-    }
+    const auto wanted = [&](std::string_view name) {
+      return std::find(pipelines.begin(), pipelines.end(), name) != pipelines.end();
+    };
+    const bool voxel = wanted("voxel"), cluster = wanted("cluster"), lift = wanted("lift"),
+               humanoid = wanted("humanoid");
     if (!voxel) {
       std::printf("moth-demo: no pictures (they come from the voxel pipeline; add voxel to --pipelines)\n");
     }

@@ -1,8 +1,11 @@
 // The main job's engine: simulated HoloLens 2 depth -> VoxelMotionPipeline -> tracks, scored.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <moth/core/error.hpp>
 #include <moth/eval/hota.hpp>
+#include <moth/tools/humanoid_demo.hpp>
 #include <moth/tools/sim_voxel_demo.hpp>
 
 namespace {
@@ -58,6 +61,31 @@ TEST(SimVoxelDemo, BadOptionsAreNamed) {
   o = {};
   o.pipeline.pipeline.measurement_sigma = -1.0;
   EXPECT_THROW((void)moth::run_sim_voxel_demo(o), moth::InvalidArgument);
+}
+
+// The humanoid engine of the main job checks its options before it simulates anything, so each
+// bad value below throws at once (no scene is rendered).
+TEST(HumanoidDemo, RejectsBadOptionsBeforeSimulating) {
+  const auto rejects = [](auto change) {
+    moth::HumanoidDemoOptions o;
+    change(o);
+    EXPECT_THROW(o.validate(), moth::InvalidArgument);
+    EXPECT_THROW((void)moth::run_humanoid_demo(o), moth::InvalidArgument);
+  };
+  rejects([](moth::HumanoidDemoOptions& o) { o.columns = 512; });   // not an OS0-128 10 Hz mode
+  rejects([](moth::HumanoidDemoOptions& o) { o.columns = 0; });
+  rejects([](moth::HumanoidDemoOptions& o) { o.camera_scale = 0.05; });
+  rejects([](moth::HumanoidDemoOptions& o) { o.camera_scale = 1.5; });
+  rejects([](moth::HumanoidDemoOptions& o) { o.camera_scale = std::numeric_limits<double>::quiet_NaN(); });
+  rejects([](moth::HumanoidDemoOptions& o) { o.camera_scale = std::numeric_limits<double>::infinity(); });
+  rejects([](moth::HumanoidDemoOptions& o) { o.laps = 0; });
+  rejects([](moth::HumanoidDemoOptions& o) { o.laps = 101; });
+  moth::HumanoidDemoOptions o;
+  EXPECT_NO_THROW(o.validate());  // the defaults are valid
+  o.columns = 2048;
+  o.camera_scale = 1.0;
+  o.laps = 100;
+  EXPECT_NO_THROW(o.validate());  // and so are the range ends
 }
 
 }  // namespace
