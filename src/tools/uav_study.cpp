@@ -293,7 +293,7 @@ std::vector<UavIouRow> run_experiment_1(const UavStudyOptions& o, const sim::Ste
         for (const auto& b : people) {
           if (auto lift = mad.lift(b.box, cut_range, camera)) found.push_back(world_box(lift->points, T));
         }
-        if (o.mad_ground_contact) reach_floor(found, 2.0 * o.mad_floor_height);
+        if (o.mad_ground_contact) reach_floor(found, o.ground_contact_reach());
         acc[4].add(best_iou(found, truth), cut_ms + ms_since(t0));
       }
 
@@ -303,7 +303,7 @@ std::vector<UavIouRow> run_experiment_1(const UavStudyOptions& o, const sim::Ste
         for (const auto& b : people) {
           if (auto lift = variant.lift(b.box, cut_range, camera)) found.push_back(world_box(lift->points, T));
         }
-        if (o.mad_floor_cut && o.mad_ground_contact) reach_floor(found, 2.0 * o.mad_floor_height);
+        if (o.mad_floor_cut && o.mad_ground_contact) reach_floor(found, o.ground_contact_reach());
         acc[5].add(best_iou(found, truth), cut_ms + ms_since(t0));
       }
 
@@ -531,6 +531,7 @@ UavStudyReport run_uav_study(const UavStudyOptions& options) {
   r.mad_floor_cut = options.mad_floor_cut;
   r.mad_floor_height = options.mad_floor_height;
   r.mad_ground_contact = options.mad_ground_contact;
+  r.ground_contact_reach = options.ground_contact_reach();
   r.table1 = run_experiment_1(options, stereo);
   for (const auto& [e, both] : {std::pair{sim::UavExperiment::kSquareLoop, true},
                                 std::pair{sim::UavExperiment::kTwoPeople, false},
@@ -551,7 +552,7 @@ std::string uav_study_markdown(const UavStudyReport& r) {
     << " seed(s), " << fmt("%.2f", r.duration_scale)
     << " of each experiment's duration. Floor cut: the box's pixels at most "
     << fmt("%.2f m", r.mad_floor_height) << " above the floor dropped before eqs. 1-2"
-    << (r.mad_ground_contact ? "; Exp. 1's floor-cut boxes ending at most " + fmt("%.2f", 2.0 * r.mad_floor_height) + " m above the floor reach down to it (ground contact)" : std::string())
+    << (r.mad_ground_contact ? "; Exp. 1's floor-cut boxes ending at most " + fmt("%.2f", r.ground_contact_reach) + " m above the floor reach down to it (ground contact)" : std::string())
     << ". moth's times: one core of this machine, the method "
        "alone (no rendering, no detector); the study's: Python on a Jetson, YOLOv8 included.\n\n";
   s << "Table 1 (Exp. 1, one person standing and walking; 3D IoU vs the full-extent cuboid; "

@@ -135,6 +135,9 @@ struct UavStudyOptions {
   /// a person in these scenes stands on it, so the box gets back the height the cut took. A
   /// person seated or on stairs keeps the box of the seen points (its bottom is higher).
   bool mad_ground_contact = true;
+  /// Height above the floor (m) up to which a floor-cut box's bottom counts as standing on it:
+  /// 2 · `mad_floor_height`.
+  [[nodiscard]] double ground_contact_reach() const noexcept { return 2.0 * mad_floor_height; }
   /// The tracker (per label is forced on). Coasting confirmed tracks are reported (the study's
   /// active tracks between detections); deletion after 15 misses (1 s at 15 Hz) as the default.
   ConstantVelocityTrackerParams tracker = default_tracker();
@@ -181,6 +184,7 @@ struct UavStudyReport {
   bool mad_floor_cut = true;
   double mad_floor_height = 0.1;  ///< m
   bool mad_ground_contact = true;
+  double ground_contact_reach = 0.2;  ///< m, `UavStudyOptions::ground_contact_reach()`
   std::vector<UavIouRow> table1;
   std::vector<UavRmseRow> rmse;
   int seeds = 0;
