@@ -72,9 +72,16 @@ std::optional<Reference> reference_lift(const Box2& box, const DepthOrDisparity&
   for (std::size_t i = 0; i < d.size(); ++i) {
     if (!(std::abs(d[i] - med) <= band)) continue;
     const int u = idx[i] % range.width(), v = idx[i] / range.width();
-    const Eigen::Vector3f ray = cam.ray(u, v);
-    const float sc = d[i] / ray.z();
-    const Eigen::Vector3f p(ray.x() * sc, ray.y() * sc, d[i]);  // z is the depth itself
+    Eigen::Vector3f p;
+    if (cam.is_distortion_free()) {  // the closed form of the file comment
+      const moth::PinholeIntrinsics& k = cam.intrinsics();
+      p = Eigen::Vector3f(d[i] * static_cast<float>((u - k.cx) / k.fx),
+                          d[i] * static_cast<float>((v - k.cy) / k.fy), d[i]);
+    } else {
+      const Eigen::Vector3f ray = cam.ray(u, v);
+      const float sc = d[i] / ray.z();
+      p = Eigen::Vector3f(ray.x() * sc, ray.y() * sc, d[i]);  // z is the depth itself
+    }
     ref.pixels.push_back(idx[i]);
     xs.push_back(p.x()), ys.push_back(p.y()), zs.push_back(p.z());
     ref.lo = ref.pixels.size() == 1 ? p : Eigen::Vector3f(ref.lo.cwiseMin(p));
@@ -464,4 +471,73 @@ TEST(OrderStatistics, MedianSampledEqualsTheSortedMedian) {
       EXPECT_EQ(a, b) << "n " << n << " kind " << kind;
     }
   }
+}
+
+namespace {
+
+// A PinholeCamera seen only through the CameraModel concept (no `linear_pinhole`): the lifter
+// must take the ray-table path.
+struct RaysOnly {
+  const PinholeCamera* cam;
+  [[nodiscard]] int width() const { return cam->width(); }
+  [[nodiscard]] int height() const { return cam->height(); }
+  [[nodiscard]] Eigen::Vector3f ray(int u, int v) const { return cam->ray(u, v); }
+  [[nodiscard]] std::optional<Eigen::Vector2f> project(const Eigen::Vector3f& p) const {
+    return cam->project(p);
+  }
+};
+static_assert(moth::CameraModel<RaysOnly> && !moth::ReportsLinearPinhole<RaysOnly>);
+
+}  // namespace
+
+// The closed-form points of a distortion-free pinhole against the ray-table path: the same
+// pixels, and every coordinate of the points, medians and extents within float rounding
+// (8 ulps of the largest coordinate), at strides 1 and 3, pixel lists on and off.
+TEST(MadLifter, ClosedFormRaysMatchTheRayTableWithinRounding) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  PinholeIntrinsics k;
+  k.width = 160, k.height = 120, k.fx = 131.3, k.fy = 127.9, k.cx = 81.2, k.cy = 57.7;
+  const PinholeCamera cam(k);
+  ASSERT_TRUE(cam.linear_pinhole().has_value());
+  const RaysOnly table{&cam};
+  int compared = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    Image<float> depth(160, 120);
+    const float object = 0.5f + 6.0f * uni(rng), background = object + 0.5f + 3.0f * uni(rng);
+    for (int v = 0; v < 120; ++v) {
+      for (int u = 0; u < 160; ++u) {
+        const float x = uni(rng);
+        depth(u, v) = x > 0.93f ? 0.0f : x < 0.6f ? object * (1.0f + 0.02f * (uni(rng) - 0.5f))
+                                                  : background + uni(rng);
+      }
+    }
+    const double x1 = -20 + 170 * uni(rng), y1 = -20 + 130 * uni(rng);
+    const Box2 box = Box2::from_corners(x1, y1, x1 + 10 + 120 * uni(rng), y1 + 10 + 90 * uni(rng));
+    const DepthOrDisparity range = DepthOrDisparity::depth(depth.view());
+    const MadLifterParams params{.pixel_stride = trial % 4 == 3 ? 3 : 1, .keep_pixels = trial % 2 == 0};
+    MadLifter closed(params), general(params);
+    const auto a = closed.lift(box, range, cam);
+    const auto b = general.lift(box, range, table);
+    ASSERT_EQ(a.has_value(), b.has_value()) << "trial " << trial;
+    if (!a) continue;
+    ++compared;
+    ASSERT_EQ(a->pixels, b->pixels) << "trial " << trial;
+    ASSERT_EQ(a->pixels_used, b->pixels_used);
+    ASSERT_EQ(a->points.size(), b->points.size());
+    const double scale = b->box.centre.cwiseAbs().maxCoeff() + b->box.size.maxCoeff();
+    const double tol = 8.0 * std::numeric_limits<float>::epsilon() * scale;
+    for (std::size_t i = 0; i < a->points.size(); ++i) {
+      ASSERT_LE((a->points[i] - b->points[i]).cwiseAbs().maxCoeff(), tol) << "trial " << trial;
+      ASSERT_EQ(a->points[i].z(), b->points[i].z());
+    }
+    EXPECT_LE((a->position - b->position).cwiseAbs().maxCoeff(), tol) << "trial " << trial;
+    EXPECT_EQ(a->position.z(), b->position.z());
+    EXPECT_LE((a->box.centre - b->box.centre).cwiseAbs().maxCoeff(), tol) << "trial " << trial;
+    EXPECT_LE((a->box.size - b->box.size).cwiseAbs().maxCoeff(), 2.0 * tol) << "trial " << trial;
+  }
+  EXPECT_GT(compared, 15);
+  // A distorted camera reports no linear map (the table path).
+  k.k1 = -0.05;
+  EXPECT_FALSE(PinholeCamera(k).linear_pinhole().has_value());
 }

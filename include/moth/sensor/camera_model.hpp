@@ -35,6 +35,32 @@ concept CameraModel = requires(const C& c, int u, int v, const Eigen::Vector3f& 
   { c.project(p_sensor) } -> std::convertible_to<std::optional<Eigen::Vector2f>>;
 };
 
+/// The linear map of a pinhole camera without lens distortion: pixel (u, v) looks along
+/// ((u − cx)/fx, (v − cy)/fy, 1), i.e. u = fx·X/Z + cx, v = fy·Y/Z + cy. Pixels; fx, fy > 0.
+struct LinearPinhole {
+  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;
+};
+
+/// An optional capability of a `CameraModel`: `c.linear_pinhole()` (const) gives
+/// `std::optional<LinearPinhole>`, set only when every pixel's `ray(u, v)` is the normalised
+/// ((u − cx)/fx, (v − cy)/fy, 1) (a distortion-free pinhole), so a stage may compute a point's
+/// x and y in closed form (x = z·(u − cx)/fx) instead of reading the ray table. Cameras without
+/// the member, or returning nullopt (a distorted lens, a ray map), keep the table path.
+template <class C>
+concept ReportsLinearPinhole = requires(const C& c) {
+  { c.linear_pinhole() } -> std::convertible_to<std::optional<LinearPinhole>>;
+};
+
+/// `c.linear_pinhole()` where the camera reports it, nullopt otherwise.
+template <class C>
+[[nodiscard]] std::optional<LinearPinhole> linear_pinhole_of(const C& c) {
+  if constexpr (ReportsLinearPinhole<C>) {
+    return c.linear_pinhole();
+  } else {
+    return std::nullopt;
+  }
+}
+
 /// `true` for a `CameraModel`; otherwise fails to compile with one readable message. Use as
 /// `static_assert(moth::check_camera_model<MyCamera>())` to get that message at your class.
 template <class C>

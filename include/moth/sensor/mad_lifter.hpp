@@ -20,7 +20,11 @@
 /// exactly the study's rule).
 ///
 /// A kept pixel's point is (ray_x · s, ray_y · s, z) with s = z / ray_z for the camera's ray
-/// through it, so its z is the depth itself.
+/// through it, so its z is the depth itself. For a camera that reports a distortion-free
+/// pinhole (`ReportsLinearPinhole`, e.g. `PinholeCamera` with zero distortion) it is computed in
+/// closed form instead, (z · a_u, z · b_v, z) with a_u = (u − cx)/fx and b_v = (v − cy)/fy
+/// evaluated in double and rounded to float: the same point up to float rounding (a few ulps;
+/// tested against the ray-table path), without reading the camera's ray table.
 ///
 /// Implementation, exact: the box's depths are decoded once in row order, the valid ones packed
 /// (an AVX2 kernel where the processor has it); every median (depth, MAD, the kept points' x,
@@ -91,6 +95,78 @@ MOTH_TARGET_AVX2 inline std::size_t pack_band_avx2(const float* z, std::size_t n
 }
 #endif
 
+/// Eq. 2's test over one box row with the points in closed form (a distortion-free pinhole):
+/// of the `n` decoded depths `z` (0 = invalid), those with z > 0 and |z − `median`| ≤ `band`
+/// are packed in order as xs = fl(z · `a`[i]), ys = fl(z · `b`), zs = z and, with `kCols`, their
+/// indices i to `cols`. Each output holds `n` + 8. Returns how many.
+template <bool kCols>
+inline std::size_t pack_band_linear_scalar(const float* z, const float* a, float b, std::size_t n,
+                                           float median, float band, std::int32_t* cols,
+                                           float* xs, float* ys, float* zs) noexcept {
+  std::size_t c = 0;
+  for (std::size_t i = 0; i < n; ++i) {  // compacted without a branch
+    const float d = z[i];
+    xs[c] = d * a[i], ys[c] = d * b, zs[c] = d;
+    if constexpr (kCols) cols[c] = static_cast<std::int32_t>(i);
+    c += static_cast<std::size_t>(d > 0.0f) & static_cast<std::size_t>(std::abs(d - median) <= band);
+  }
+  return c;
+}
+
+#ifdef MOTH_SIMD_AVX2
+/// `pack_band_linear_scalar` eight depths at a time (the same values: one multiply each).
+template <bool kCols>
+MOTH_TARGET_AVX2 inline std::size_t pack_band_linear_avx2(const float* z, const float* a, float b,
+                                                          std::size_t n, float median, float band,
+                                                          std::int32_t* cols, float* xs,
+                                                          float* ys, float* zs) noexcept {
+  const auto& lanes = pack_lanes();
+  const __m256 vm = _mm256_set1_ps(median), vb = _mm256_set1_ps(band), zero = _mm256_setzero_ps();
+  const __m256 vy = _mm256_set1_ps(b);
+  const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
+  const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  std::size_t c = 0, i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 d = _mm256_loadu_ps(z + i);
+    const __m256 dev = _mm256_and_ps(_mm256_sub_ps(d, vm), abs_mask);
+    const __m256 in = _mm256_and_ps(_mm256_cmp_ps(d, zero, _CMP_GT_OQ),
+                                    _mm256_cmp_ps(dev, vb, _CMP_LE_OQ));
+    const int mask = _mm256_movemask_ps(in);
+    const __m256i perm = _mm256_loadu_si256(
+        reinterpret_cast<const __m256i*>(lanes[static_cast<std::size_t>(mask)].data()));
+    const __m256 x = _mm256_mul_ps(d, _mm256_loadu_ps(a + i)), y = _mm256_mul_ps(d, vy);
+    _mm256_storeu_ps(xs + c, _mm256_permutevar8x32_ps(x, perm));
+    _mm256_storeu_ps(ys + c, _mm256_permutevar8x32_ps(y, perm));
+    _mm256_storeu_ps(zs + c, _mm256_permutevar8x32_ps(d, perm));
+    if constexpr (kCols) {
+      const __m256i u = _mm256_add_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(i)), iota);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(cols + c), _mm256_permutevar8x32_epi32(u, perm));
+    }
+    c += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(mask)));
+  }
+  const std::size_t t = pack_band_linear_scalar<kCols>(z + i, a + i, b, n - i, median, band,
+                                                       kCols ? cols + c : cols, xs + c, ys + c,
+                                                       zs + c);
+  if constexpr (kCols) {
+    for (std::size_t j = c; j < c + t; ++j) cols[j] += static_cast<std::int32_t>(i);
+  }
+  return c + t;
+}
+#endif
+
+/// `pack_band_linear_scalar` with the fastest kernel available.
+template <bool kCols>
+inline std::size_t pack_band_linear(const float* z, const float* a, float b, std::size_t n,
+                                    float median, float band, std::int32_t* cols, float* xs,
+                                    float* ys, float* zs) noexcept {
+#ifdef MOTH_SIMD_AVX2
+  if (simd_isa_available(SimdIsa::kAvx2)) {
+    return pack_band_linear_avx2<kCols>(z, a, b, n, median, band, cols, xs, ys, zs);
+  }
+#endif
+  return pack_band_linear_scalar<kCols>(z, a, b, n, median, band, cols, xs, ys, zs);
+}
+
 /// `pack_band_scalar` with the fastest kernel available.
 inline std::size_t pack_band(const float* z, std::size_t n, float median, float band,
                              std::int32_t u0, std::int32_t* us, float* zs) noexcept {
@@ -157,7 +233,7 @@ class MadLifter {
     const std::size_t area = cols * rows;
     if (depth_.size() < area + 8) {  // grown only: no per-call initialisation (8: SIMD slack)
       depth_.resize(area + 8), dense_.resize(area);
-      x_.resize(area), y_.resize(area), z_.resize(area);
+      x_.resize(area + 8), y_.resize(area + 8), z_.resize(area + 8);
     }
     if (row_u_.size() < cols + 8) row_u_.resize(cols + 8), row_z_.resize(cols + 8);
     const bool keep = p_.keep_pixels;
@@ -210,7 +286,31 @@ class MadLifter {
     // Pass 2, eq. 2: the kept pixels, back-projected into x_, y_, z_ (z is the depth itself)
     // and, when kept, straight into `out`.
     std::size_t k = 0;
-    {
+    if (const float* a_all = linear_rays(camera)) {
+      // Closed form: the test, the packing and x = z·a_u, y = z·b_v in one vector pass.
+      const float* a = a_all + r.u0;
+      if (step != 1) {
+        if (a_box_.size() < cols + 8) a_box_.resize(cols + 8);
+        for (std::size_t i = 0; i < cols; ++i) a_box_[i] = a[i * static_cast<std::size_t>(step)];
+        a = a_box_.data();
+      }
+      const float* e = dense_.data();
+      for (int v = r.v0; v <= r.v1; v += step, e += cols) {
+        const float b = b_[static_cast<std::size_t>(v)];
+        if (!keep) {
+          k += detail::pack_band_linear<false>(e, a, b, cols, median, band, nullptr, &x_[k],
+                                               &y_[k], &z_[k]);
+          continue;
+        }
+        const std::size_t m = detail::pack_band_linear<true>(e, a, b, cols, median, band,
+                                                             row_u_.data(), &x_[k], &y_[k], &z_[k]);
+        for (std::size_t i = 0; i < m; ++i) {
+          out.points[k + i] = Eigen::Vector3f(x_[k + i], y_[k + i], z_[k + i]);
+          out.pixels[k + i] = v * w + r.u0 + row_u_[i] * step;
+        }
+        k += m;
+      }
+    } else {
       float *xs = x_.data(), *ys = y_.data(), *zs = z_.data();
       Eigen::Vector3f* pts = out.points.data();
       std::int32_t* idx = out.pixels.data();
@@ -249,12 +349,47 @@ class MadLifter {
   }
 
  private:
+  // The unit-plane abscissae a_u of every column (b_v of every row in b_) when `camera`
+  // reports a distortion-free pinhole, recomputed only when its map or size changes; nullptr
+  // (the ray-table path) otherwise, or when a coordinate is so large (beyond 1e6, ≈ 89.99°
+  // off axis) that the table's float ray could differ in more than rounding.
+  template <class Camera>
+  const float* linear_rays(const Camera& camera) {
+    const std::optional<LinearPinhole> lin = linear_pinhole_of(camera);
+    if (!lin) return nullptr;
+    const int w = static_cast<int>(camera.width()), h = static_cast<int>(camera.height());
+    if (!(lin_ && lin_->fx == lin->fx && lin_->fy == lin->fy && lin_->cx == lin->cx &&
+          lin_->cy == lin->cy && lin_w_ == w && lin_h_ == h)) {
+      lin_ = lin, lin_w_ = w, lin_h_ = h;
+      a_.assign(static_cast<std::size_t>(w) + 8, 0.0f), b_.assign(static_cast<std::size_t>(h), 0.0f);
+      bool ok = true;
+      for (int u = 0; u < w; ++u) {
+        const double a = (u - lin->cx) / lin->fx;
+        ok = ok && std::abs(a) <= 1e6;
+        a_[static_cast<std::size_t>(u)] = static_cast<float>(a);
+      }
+      for (int v = 0; v < h; ++v) {
+        const double b = (v - lin->cy) / lin->fy;
+        ok = ok && std::abs(b) <= 1e6;
+        b_[static_cast<std::size_t>(v)] = static_cast<float>(b);
+      }
+      lin_ok_ = ok;
+    }
+    return lin_ok_ ? a_.data() : nullptr;
+  }
+
   MadLifterParams p_;
   // Scratch, grown to the largest box seen: the box's decoded depths in row order, the valid
   // ones packed, the kept points (x, y, z).
   std::vector<float> dense_, depth_, x_, y_, z_;
   std::vector<std::int32_t> row_u_;  // one row's kept columns and their depths (row_z_)
   std::vector<float> row_z_;
+  // The closed-form rays (see `linear_rays`): a_u per column (+ 8 slack), b_v per row, a box's
+  // strided columns' a_u, and the map they were made for.
+  std::vector<float> a_, b_, a_box_;
+  std::optional<LinearPinhole> lin_;
+  int lin_w_ = 0, lin_h_ = 0;
+  bool lin_ok_ = false;
   detail::OrderStatistics select_;
 };
 

@@ -87,6 +87,16 @@ class PinholeCamera {
   /// The calibration this camera was built from.
   [[nodiscard]] const PinholeIntrinsics& intrinsics() const noexcept { return k_; }
 
+  /// True when the lens has no distortion (every coefficient zero): rays are then those of
+  /// `linear_pinhole()`.
+  [[nodiscard]] bool is_distortion_free() const noexcept { return k_.undistorted(); }
+  /// The camera's linear map (see `ReportsLinearPinhole`) when it is distortion-free, else
+  /// nullopt.
+  [[nodiscard]] std::optional<LinearPinhole> linear_pinhole() const noexcept {
+    if (!is_distortion_free()) return std::nullopt;
+    return LinearPinhole{k_.fx, k_.fy, k_.cx, k_.cy};
+  }
+
   /// Unit ray of pixel (u, v), sensor frame (a table lookup); zero outside the image or where
   /// undistortion fails (outside the monotonic disc).
   [[nodiscard]] Eigen::Vector3f ray(int u, int v) const noexcept {
@@ -170,5 +180,6 @@ class PinholeCamera {
 };
 
 static_assert(check_camera_model<PinholeCamera>());
+static_assert(ReportsLinearPinhole<PinholeCamera>);
 
 }  // namespace moth
