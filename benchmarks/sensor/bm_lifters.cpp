@@ -4,8 +4,10 @@
 // blobs 2.5–7 m away, Gaussian depth noise (σ = 1 % of depth) and 3 % dropouts.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -127,6 +129,33 @@ void BM_MadLift10BoxesU16(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_MadLift10BoxesU16)->Unit(benchmark::kMicrosecond);
+
+// The camera seen only through the CameraModel concept (no `linear_pinhole`): the lifter reads
+// the ray table for every kept pixel, as it does for a distorted lens or a ray map.
+struct RayTableOnly {
+  const moth::PinholeCamera* cam;
+  [[nodiscard]] int width() const { return cam->width(); }
+  [[nodiscard]] int height() const { return cam->height(); }
+  [[nodiscard]] Eigen::Vector3f ray(int u, int v) const { return cam->ray(u, v); }
+  [[nodiscard]] std::optional<Eigen::Vector2f> project(const Eigen::Vector3f& p) const {
+    return cam->project(p);
+  }
+};
+
+// BM_MadLift10Boxes/1/0 through the ray table (the path before the closed form, and the path
+// of distorted or ray-map cameras).
+void BM_MadLift10BoxesRayTable(benchmark::State& state) {
+  const Scene& s = scene();
+  const moth::PinholeCamera pinhole(s.k);
+  const RayTableOnly camera{&pinhole};
+  moth::MadLifter lifter(moth::MadLifterParams{.keep_pixels = false});
+  const moth::DepthOrDisparity range = moth::DepthOrDisparity::depth(s.depth.view());
+  moth::LiftResult out;
+  for (auto _ : state) {
+    for (const moth::Box2& b : s.boxes) benchmark::DoNotOptimize(lifter.lift_into(b, range, camera, out));
+  }
+}
+BENCHMARK(BM_MadLift10BoxesRayTable)->Unit(benchmark::kMicrosecond);
 
 moth::UDisparityParams u_params(bool ground) {
   moth::UDisparityParams p;

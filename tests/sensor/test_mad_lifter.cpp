@@ -440,7 +440,7 @@ TEST(OrderStatistics, MedianSampledEqualsTheSortedMedian) {
   for (std::size_t n : sizes) {
     for (int kind = 0; kind < 6; ++kind) {
       std::vector<float> v(n);
-      const std::size_t step = n / 512;
+      const std::size_t step = n / 256;  // the sample's step (kSample = 256)
       for (std::size_t i = 0; i < n; ++i) {
         float& x = v[i];
         switch (kind) {

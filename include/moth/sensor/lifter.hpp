@@ -399,7 +399,7 @@ class OrderStatistics {
   [[nodiscard]] std::pair<float, float> sample_bracket(std::size_t n, const ValueAt& value,
                                                        std::size_t k0, std::size_t k1) {
     constexpr std::size_t s = kSample;
-    constexpr std::size_t delta = 40;  // ≥ 3.5 · √512 / 2
+    constexpr std::size_t delta = 28;  // ≥ 3.5 · √256 / 2
     const std::size_t step = n / s;
     sample_.resize(s);
     for (std::size_t i = 0; i < s; ++i) sample_[i] = value(i * step + step / 2);
@@ -421,7 +421,9 @@ class OrderStatistics {
     const auto [a, b] = rank_pair(kept, count, k0 - below, k1 - below);
     return k0 == k1 ? b : 0.5f * (a + b);
   }
-  static constexpr std::size_t kSample = 512;
+  // 256 rather than 512: the sample's two selections cost more than the wider bracket saves
+  // (benchmarks/README.md, bm_lifters).
+  static constexpr std::size_t kSample = 256;
 
   // rank_pair over keys `key(i)` in [lo, hi]: the first level histograms them straight from
   // `key`, the keys of the bin holding the ranks are compacted into keys_ for the next levels.
