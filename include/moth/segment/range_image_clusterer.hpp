@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -33,12 +34,41 @@
 
 #include "moth/core/error.hpp"
 #include "moth/core/point_cloud.hpp"
-#include "moth/segment/impl/cell_grid.hpp"
 #include "moth/segment/impl/range_image_simd.hpp"
 #include "moth/segment/point_clusterer.hpp"
 #include "moth/segment/range_image_ground.hpp"
 
 namespace moth {
+
+namespace detail {
+
+/// Union–find over the pixels of a range image. The root of a set is its smallest pixel
+/// (`unite` hangs the larger root under the smaller, path halving only shortens paths), so
+/// every parent is ≤ its child: an ascending pass labels components without `find`.
+class PixelForest {
+ public:
+  void reset(std::size_t n) {
+    parent_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) parent_[i] = static_cast<std::uint32_t>(i);
+  }
+  std::uint32_t find(std::uint32_t i) {
+    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
+    return i;
+  }
+  void unite(std::uint32_t a, std::uint32_t b) {
+    a = find(a), b = find(b);
+    if (a == b) return;
+    if (b < a) std::swap(a, b);
+    parent_[b] = a;
+  }
+  /// The parent array (for the labelling pass, which overwrites it).
+  [[nodiscard]] std::vector<std::uint32_t>& parents() noexcept { return parent_; }
+
+ private:
+  std::vector<std::uint32_t> parent_;
+};
+
+}  // namespace detail
 
 /// Parameters of `RangeImageClusterer`.
 struct RangeImageClusterParams {
@@ -231,7 +261,7 @@ PointClusters RangeImageClusterer::cluster(const C& cloud, const RangeImage& ima
             traits::point(cloud, static_cast<std::size_t>(rep[q2])))
                .squaredNorm() <= join2;
   };
-  detail::UnionFind uf;
+  detail::PixelForest uf;
   uf.reset(n_pix);
   for (int r = 0; r < rows; ++r) {
     const std::size_t row0 = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols);
@@ -262,27 +292,45 @@ PointClusters RangeImageClusterer::cluster(const C& cloud, const RangeImage& ima
       }
     }
   }
-  // Components → clusters in ascending point order. A point joins its pixel's node when it is
-  // the node or passes the criterion against it at one column step.
-  std::vector<std::int32_t> cluster_of_root(n_pix, -1);
-  std::vector<PointIndices> clusters;
-  const auto add = [&](std::size_t i, std::size_t q) {
-    std::int32_t& id = cluster_of_root[uf.find(static_cast<std::uint32_t>(q))];
-    if (id < 0) id = static_cast<std::int32_t>(clusters.size()), clusters.emplace_back();
-    clusters[static_cast<std::size_t>(id)].push_back(static_cast<std::uint32_t>(i));
+  // Components → clusters in ascending point order, by a counting sort: each point's cluster
+  // id first (ids in order of the clusters' smallest points), then exact-size clusters filled
+  // in a second pass; no per-point `find`, no growing vectors, nothing allocated for the many
+  // clusters below `min_points`. Roots are the smallest pixel of their set (`unite` keeps the
+  // smaller root, path halving only shortens paths), so parent(q) ≤ q and one ascending pass
+  // turns each occupied pixel's parent into its component number.
+  std::vector<std::uint32_t>& comp = uf.parents();
+  std::uint32_t n_comp = 0;
+  for (std::size_t q = 0; q < n_pix; ++q) {
+    if (range2[q] == 0.0f) continue;
+    const std::uint32_t p = comp[q];
+    comp[q] = p == q ? n_comp++ : comp[p];
+  }
+  std::vector<std::int32_t> id_of_comp(n_comp, -1);
+  std::vector<std::uint32_t> count;  // points per cluster id
+  // The point's cluster id replaces its squared range (no longer needed) in place; −1: none.
+  const auto assign = [&](std::size_t i, std::size_t q) {
+    std::int32_t& id = id_of_comp[comp[q]];
+    if (id < 0) id = static_cast<std::int32_t>(count.size()), count.push_back(0);
+    ++count[static_cast<std::size_t>(id)];
+    point_range2[i] = std::bit_cast<float>(id);
   };
+  constexpr float kNone = std::bit_cast<float>(std::int32_t{-1});
   if (have_point_pixel) {
     for (std::size_t i = 0; i < n; ++i) {
       const float d2 = point_range2[i];
-      if (d2 == 0.0f) continue;  // not finite, masked or at the origin (counted above)
+      if (d2 == 0.0f) {  // not finite, masked or at the origin (counted above)
+        point_range2[i] = kNone;
+        continue;
+      }
       const std::int32_t px = image.point_pixel[i];
       if (px >= 0 && static_cast<std::size_t>(px) < n_pix) {
         const auto q = static_cast<std::size_t>(px);
         if (rep[q] == static_cast<std::int32_t>(i) || linked(d2, range2[q], horizontal2_[0])) {
-          add(i, q);
+          assign(i, q);
           continue;
         }
       }
+      point_range2[i] = kNone;
       ++out.dropped_points;
     }
   } else {
@@ -290,21 +338,34 @@ PointClusters RangeImageClusterer::cluster(const C& cloud, const RangeImage& ima
     for (std::size_t q = 0; q < n_pix; ++q)
       if (rep[q] >= 0) pixel_of[static_cast<std::size_t>(rep[q])] = static_cast<std::int32_t>(q);
     for (std::size_t i = 0; i < n; ++i) {
-      if (point_range2[i] == 0.0f) continue;
-      if (pixel_of[i] >= 0) {
-        add(i, static_cast<std::size_t>(pixel_of[i]));
-      } else {
-        ++out.dropped_points;  // not in the image
+      const bool clustered = point_range2[i] != 0.0f;
+      if (clustered && pixel_of[i] >= 0) {
+        assign(i, static_cast<std::size_t>(pixel_of[i]));
+        continue;
       }
+      if (clustered) ++out.dropped_points;  // not in the image
+      point_range2[i] = kNone;
     }
   }
-  out.clusters.reserve(clusters.size());
-  for (PointIndices& c : clusters) {
-    if (c.size() < params_.min_points || c.size() > params_.max_points) {
-      out.dropped_points += c.size();
+  // Kept clusters get their exact size; a write cursor per id (null: dropped).
+  std::vector<std::uint32_t*> cursor(count.size(), nullptr);
+  std::size_t kept = 0;
+  for (const std::uint32_t c : count) kept += c >= params_.min_points && c <= params_.max_points;
+  out.clusters.resize(kept);
+  for (std::size_t id = 0, k = 0; id < count.size(); ++id) {
+    const std::uint32_t c = count[id];
+    if (c < params_.min_points || c > params_.max_points) {
+      out.dropped_points += c;
       continue;
     }
-    out.clusters.push_back(std::move(c));
+    out.clusters[k].resize(c);
+    cursor[id] = out.clusters[k++].data();
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto id = std::bit_cast<std::int32_t>(point_range2[i]);
+    if (id < 0) continue;
+    std::uint32_t*& w = cursor[static_cast<std::size_t>(id)];
+    if (w != nullptr) *w++ = static_cast<std::uint32_t>(i);
   }
   return out;
 }
