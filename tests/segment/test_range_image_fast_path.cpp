@@ -17,6 +17,7 @@
 #include <moth/segment/range_image_ground.hpp>
 #include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "segment/segment_cases.hpp"
@@ -300,6 +301,34 @@ TEST(RangeImageFastPath, RandomScansEqualTheReferences) {
   const std::vector<float> e8{-0.3f, -0.2f, -0.12f, -0.07f, -0.03f, 0.0f, 0.02f, 0.05f};
   for (const std::size_t n : {5000u, 200u, 8000u}) small.push_back(random_scan(rng, e8, n));
   check_scans(small, e8, 300, "random 8 beams");
+}
+
+// The clusterer's run-wise union–find (links walked left and down, the azimuth seam after each
+// row) and its counting sort against the reference where they differ most from it: few columns
+// (a pixel its own neighbour across the seam), gaps of 0 to 8 pixels, no join distance, clusters
+// of one point kept, dense pixels with several points at one range.
+TEST(RangeImageFastPath, ClustererEqualsTheReferenceOverGapsAndColumnCounts) {
+  std::mt19937 rng(39);
+  const std::vector<float> e8{-0.3f, -0.2f, -0.12f, -0.07f, -0.03f, 0.0f, 0.02f, 0.05f};
+  std::bernoulli_distribution masked(0.3);
+  for (const int cols : {1, 2, 3, 5, 9, 64}) {
+    for (const int gap : {0, 1, 2, 8}) {
+      auto cp = cluster_params(e8, cols);
+      cp.max_gap = gap;
+      cp.min_points = gap % 2 == 0 ? 1u : 3u;
+      cp.join_distance = gap == 2 ? 0.0f : 0.1f;
+      const moth::RangeImageClusterer clusterer(cp);
+      Cloud3f cloud = random_scan(rng, e8, 400);
+      for (std::size_t i = 0; i < 40; ++i) cloud.push_back(cloud[i]);  // equal ranges in a pixel
+      std::vector<std::uint8_t> skip(cloud.size());
+      for (auto& m : skip) m = masked(rng) ? 1 : 0;
+      const RangeImage made = moth::make_range_image(cloud, e8, cols);
+      const std::string what = "cols " + std::to_string(cols) + ", gap " + std::to_string(gap);
+      expect_same_clusters(clusterer.cluster(cloud, made, skip), reference_clusters(cloud, made, skip, cp),
+                           what.c_str());
+      expect_same_clusters(clusterer.cluster(cloud), reference_clusters(cloud, made, {}, cp), what.c_str());
+    }
+  }
 }
 
 TEST(RangeImageFastPath, SimulatedAndKittiScansEqualTheReferences) {
