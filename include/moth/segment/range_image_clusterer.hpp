@@ -24,7 +24,6 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -34,48 +33,12 @@
 
 #include "moth/core/error.hpp"
 #include "moth/core/point_cloud.hpp"
+#include "moth/segment/impl/cell_grid.hpp"
 #include "moth/segment/impl/range_image_simd.hpp"
 #include "moth/segment/point_clusterer.hpp"
 #include "moth/segment/range_image_ground.hpp"
 
 namespace moth {
-
-namespace detail {
-
-/// Union–find over the pixels of a range image. The root of a set is its smallest pixel
-/// (`unite` hangs the larger root under the smaller, path halving only shortens paths), so
-/// every parent is ≤ its child: an ascending pass labels components without `find`.
-/// A pixel of `RangeImageClusterer`'s image: the squared range of its node (0: none) and the
-/// node's point index (before labelling) or its component label.
-struct PixelNode {
-  float range2;
-  std::uint32_t ref;
-};
-
-class PixelForest {
- public:
-  void reset(std::size_t n) {
-    parent_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) parent_[i] = static_cast<std::uint32_t>(i);
-  }
-  std::uint32_t find(std::uint32_t i) {
-    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
-    return i;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a), b = find(b);
-    if (a == b) return;
-    if (b < a) std::swap(a, b);
-    parent_[b] = a;
-  }
-  /// The parent array (for the labelling pass, which overwrites it).
-  [[nodiscard]] std::vector<std::uint32_t>& parents() noexcept { return parent_; }
-
- private:
-  std::vector<std::uint32_t> parent_;
-};
-
-}  // namespace detail
 
 /// Parameters of `RangeImageClusterer`.
 struct RangeImageClusterParams {
@@ -197,13 +160,12 @@ PointClusters RangeImageClusterer::cluster(const C& cloud, const RangeImage& ima
   }
   PointClusters out;
   const std::size_t n_pix = image.pixel_point.size();
-  // Each pixel's node is its nearest finite, unmasked point (`ref`, at squared range `range2`;
+  // Each pixel's node is its nearest finite, unmasked point (`rep`, at squared range `range2`;
   // 0 = none): the ground step's image keeps the nearest point of all, which may be a ground
   // point in front of a person's foot. Squared ranges: the criterion d₁ < d₂·k is d₁² < d₂²·k².
-  // Range and point side by side: the per-point passes read one cache line per pixel.
   constexpr float kInf = std::numeric_limits<float>::infinity();
-  constexpr std::uint32_t kNoPoint = std::numeric_limits<std::uint32_t>::max();
-  std::vector<detail::PixelNode> node(n_pix, detail::PixelNode{kInf, kNoPoint});
+  std::vector<float> range2(n_pix, kInf);
+  std::vector<std::int32_t> rep(n_pix, -1);
   std::vector<float> point_range2(n, 0.0f);
   const bool have_point_pixel = !image.point_pixel.empty();
   const auto take = [&](std::size_t i, bool finite, float d2) {
@@ -224,7 +186,7 @@ PointClusters RangeImageClusterer::cluster(const C& cloud, const RangeImage& ima
     const std::int32_t px = image.point_pixel[i];
     if (px < 0 || static_cast<std::size_t>(px) >= n_pix) return;
     const auto q = static_cast<std::size_t>(px);
-    if (d2 < node[q].range2) node[q] = {d2, static_cast<std::uint32_t>(i)};
+    if (d2 < range2[q]) range2[q] = d2, rep[q] = static_cast<std::int32_t>(i);
   };
   std::size_t i0 = 0;
 #ifdef MOTH_SIMD_AVX2
@@ -252,10 +214,10 @@ PointClusters RangeImageClusterer::cluster(const C& cloud, const RangeImage& ima
                       " of a cloud of ", n);
       }
       if (point_range2[static_cast<std::size_t>(i)] > 0.0f)
-        node[q] = {point_range2[static_cast<std::size_t>(i)], static_cast<std::uint32_t>(i)};
+        range2[q] = point_range2[static_cast<std::size_t>(i)], rep[q] = i;
     }
   }
-  for (detail::PixelNode& nd : node) nd.range2 = nd.range2 < kInf ? nd.range2 : 0.0f;
+  for (float& d : range2) d = d < kInf ? d : 0.0f;
   const auto linked = [](float a2, float b2, float k2) {
     return std::max(a2, b2) < std::min(a2, b2) * k2;
   };
@@ -265,168 +227,84 @@ PointClusters RangeImageClusterer::cluster(const C& cloud, const RangeImage& ima
   // `join_distance` (a steep surface seen at a grazing angle: a person's flank).
   const auto near = [&](std::size_t q, std::size_t q2) {
     if (join2 == 0.0f) return false;
-    return (traits::point(cloud, static_cast<std::size_t>(node[q].ref)) -
-            traits::point(cloud, static_cast<std::size_t>(node[q2].ref)))
+    return (traits::point(cloud, static_cast<std::size_t>(rep[q])) -
+            traits::point(cloud, static_cast<std::size_t>(rep[q2])))
                .squaredNorm() <= join2;
   };
-  // The same edges as "each pixel to the next occupied pixel to its right and above", walked
-  // from their other end: rows bottom up, each row left to right, every occupied pixel linked
-  // to the nearest occupied pixel to its left and below (within `max_gap` + 1 steps). A pixel
-  // is then fresh when reached, so it joins its left neighbour's run by one store (`run_root`:
-  // the root of the run's set, kept current) instead of two `find`s; only the links down and
-  // those wrapping around the azimuth seam (after the row) go through `find`.
-  detail::PixelForest uf;
+  detail::UnionFind uf;
   uf.reset(n_pix);
-  std::vector<std::uint32_t>& parent = uf.parents();
   for (int r = 0; r < rows; ++r) {
     const std::size_t row0 = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols);
-    int prev_c = -steps - 1;  // the last occupied column of this row so far
-    std::uint32_t run_root = 0;
     for (int c = 0; c < cols; ++c) {
       const std::size_t q = row0 + static_cast<std::size_t>(c);
-      const float d = node[q].range2;
+      const float d = range2[q];
       if (d == 0.0f) continue;
-      auto root = static_cast<std::uint32_t>(q);
-      // Left along the row (no wrap here); the gap's factor is that of the step count.
-      if (c - prev_c <= steps) {
-        const std::size_t q2 = row0 + static_cast<std::size_t>(prev_c);
-        if (linked(node[q2].range2, d, horizontal2_[static_cast<std::size_t>(c - prev_c - 1)]) ||
-            near(q2, q)) {
-          parent[q] = run_root;
-          root = run_root;
-        }
-      }
-      // Down the column (the previous beam); the factor is the lower row's.
-      for (int g = 0; g < steps && r - g - 1 >= 0; ++g) {
-        const std::size_t q2 = q - static_cast<std::size_t>(g + 1) * static_cast<std::size_t>(cols);
-        const float d2 = node[q2].range2;
-        if (d2 == 0.0f) continue;
-        if (linked(d2, d, vertical2_[static_cast<std::size_t>((r - g - 1) * steps + g)]) ||
-            near(q2, q)) {
-          const std::uint32_t rd = uf.find(static_cast<std::uint32_t>(q2));
-          if (rd < root) {
-            parent[root] = rd;
-            root = rd;
-          } else if (rd > root) {
-            parent[rd] = root;
-          }
-        }
-        break;
-      }
-      run_root = root;
-      prev_c = c;
-    }
-    // Links across the seam: from the last columns forward to the first occupied pixel when
-    // it is reached only after wrapping to column 0.
-    for (int c = std::max(0, cols - steps); c < cols; ++c) {
-      const std::size_t q = row0 + static_cast<std::size_t>(c);
-      const float d = node[q].range2;
-      if (d == 0.0f) continue;
+      // Along the row (azimuth wraps: column cols − 1 neighbours column 0).
       for (int g = 0; g < steps; ++g) {
         int c2 = c + g + 1;
-        const bool wrapped = c2 >= cols;
-        if (wrapped) c2 -= cols;
+        if (c2 >= cols) c2 -= cols;
         const std::size_t q2 = row0 + static_cast<std::size_t>(c2);
         if (q2 == q) break;
-        const float d2 = node[q2].range2;
+        const float d2 = range2[q2];
         if (d2 == 0.0f) continue;
-        if (wrapped && (linked(d, d2, horizontal2_[static_cast<std::size_t>(g)]) || near(q, q2)))
+        if (linked(d, d2, horizontal2_[static_cast<std::size_t>(g)]) || near(q, q2))
+          uf.unite(static_cast<std::uint32_t>(q), static_cast<std::uint32_t>(q2));
+        break;
+      }
+      // Up the column (the next beam).
+      for (int g = 0; g < steps && r + g + 1 < rows; ++g) {
+        const std::size_t q2 = q + static_cast<std::size_t>(g + 1) * static_cast<std::size_t>(cols);
+        const float d2 = range2[q2];
+        if (d2 == 0.0f) continue;
+        if (linked(d, d2, vertical2_[static_cast<std::size_t>(r * steps + g)]) || near(q, q2))
           uf.unite(static_cast<std::uint32_t>(q), static_cast<std::uint32_t>(q2));
         break;
       }
     }
   }
-  // Components → clusters in ascending point order, by a counting sort: each point's cluster
-  // id first (ids in order of the clusters' smallest points), then exact-size clusters filled
-  // in a second pass; no per-point `find`, no growing vectors, nothing allocated for the many
-  // clusters below `min_points`. Roots are the smallest pixel of their set (`unite` keeps the
-  // smaller root, path halving only shortens paths), so parent(q) ≤ q and one ascending pass
-  // turns each occupied pixel's parent into its component number.
-  // The labels go to the nodes' `ref`, with `kPending` set: the pixel's own point is still to
-  // come (see below).
-  constexpr std::uint32_t kPending = std::uint32_t{1} << 31;
-  std::vector<std::int32_t> pixel_of;  // without point_pixel: each point's pixel, or −1
-  if (!have_point_pixel) {
-    pixel_of.assign(n, -1);
-    for (std::size_t q = 0; q < n_pix; ++q)
-      if (node[q].ref != kNoPoint) pixel_of[node[q].ref] = static_cast<std::int32_t>(q);
-  }
-  std::vector<std::uint32_t>& comp = uf.parents();
-  std::uint32_t n_comp = 0;
-  for (std::size_t q = 0; q < n_pix; ++q) {
-    if (node[q].range2 == 0.0f) continue;
-    const std::uint32_t p = comp[q];
-    comp[q] = p == q ? n_comp++ : comp[p];
-    node[q].ref = comp[q] | kPending;
-  }
-  std::vector<std::int32_t> id_of_comp(n_comp, -1);
-  std::vector<std::uint32_t> count;  // points per cluster id
-  // The point's cluster id replaces its squared range (no longer needed) in place; −1: none.
-  const auto assign = [&](std::size_t i, std::uint32_t label) {
-    std::int32_t& id = id_of_comp[label];
-    if (id < 0) id = static_cast<std::int32_t>(count.size()), count.push_back(0);
-    ++count[static_cast<std::size_t>(id)];
-    point_range2[i] = std::bit_cast<float>(id);
+  // Components → clusters in ascending point order. A point joins its pixel's node when it is
+  // the node or passes the criterion against it at one column step.
+  std::vector<std::int32_t> cluster_of_root(n_pix, -1);
+  std::vector<PointIndices> clusters;
+  const auto add = [&](std::size_t i, std::size_t q) {
+    std::int32_t& id = cluster_of_root[uf.find(static_cast<std::uint32_t>(q))];
+    if (id < 0) id = static_cast<std::int32_t>(clusters.size()), clusters.emplace_back();
+    clusters[static_cast<std::size_t>(id)].push_back(static_cast<std::uint32_t>(i));
   };
-  constexpr float kNone = std::bit_cast<float>(std::int32_t{-1});
   if (have_point_pixel) {
     for (std::size_t i = 0; i < n; ++i) {
       const float d2 = point_range2[i];
-      if (d2 == 0.0f) {  // not finite, masked or at the origin (counted above)
-        point_range2[i] = kNone;
-        continue;
-      }
+      if (d2 == 0.0f) continue;  // not finite, masked or at the origin (counted above)
       const std::int32_t px = image.point_pixel[i];
       if (px >= 0 && static_cast<std::size_t>(px) < n_pix) {
-        // A point joins when it is its pixel's node or passes the criterion against it. The
-        // node is the first point in index order at the pixel's smallest range (`take` keeps
-        // the first minimum), so the first point seen here at that range is the node.
-        detail::PixelNode& nd = node[static_cast<std::size_t>(px)];
-        bool join;
-        if (d2 == nd.range2 && (nd.ref & kPending) != 0) {
-          nd.ref &= ~kPending;
-          join = true;
-        } else {
-          join = linked(d2, nd.range2, horizontal2_[0]);
-        }
-        if (join) {
-          assign(i, nd.ref & ~kPending);
+        const auto q = static_cast<std::size_t>(px);
+        if (rep[q] == static_cast<std::int32_t>(i) || linked(d2, range2[q], horizontal2_[0])) {
+          add(i, q);
           continue;
         }
       }
-      point_range2[i] = kNone;
       ++out.dropped_points;
     }
   } else {
+    std::vector<std::int32_t> pixel_of(n, -1);
+    for (std::size_t q = 0; q < n_pix; ++q)
+      if (rep[q] >= 0) pixel_of[static_cast<std::size_t>(rep[q])] = static_cast<std::int32_t>(q);
     for (std::size_t i = 0; i < n; ++i) {
-      const bool clustered = point_range2[i] != 0.0f;
-      if (clustered && pixel_of[i] >= 0) {
-        assign(i, node[static_cast<std::size_t>(pixel_of[i])].ref & ~kPending);
-        continue;
+      if (point_range2[i] == 0.0f) continue;
+      if (pixel_of[i] >= 0) {
+        add(i, static_cast<std::size_t>(pixel_of[i]));
+      } else {
+        ++out.dropped_points;  // not in the image
       }
-      if (clustered) ++out.dropped_points;  // not in the image
-      point_range2[i] = kNone;
     }
   }
-  // Kept clusters get their exact size; a write cursor per id (null: dropped).
-  std::vector<std::uint32_t*> cursor(count.size(), nullptr);
-  std::size_t kept = 0;
-  for (const std::uint32_t c : count) kept += c >= params_.min_points && c <= params_.max_points;
-  out.clusters.resize(kept);
-  for (std::size_t id = 0, k = 0; id < count.size(); ++id) {
-    const std::uint32_t c = count[id];
-    if (c < params_.min_points || c > params_.max_points) {
-      out.dropped_points += c;
+  out.clusters.reserve(clusters.size());
+  for (PointIndices& c : clusters) {
+    if (c.size() < params_.min_points || c.size() > params_.max_points) {
+      out.dropped_points += c.size();
       continue;
     }
-    out.clusters[k].resize(c);
-    cursor[id] = out.clusters[k++].data();
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto id = std::bit_cast<std::int32_t>(point_range2[i]);
-    if (id < 0) continue;
-    std::uint32_t*& w = cursor[static_cast<std::size_t>(id)];
-    if (w != nullptr) *w++ = static_cast<std::uint32_t>(i);
+    out.clusters.push_back(std::move(c));
   }
   return out;
 }
