@@ -128,19 +128,23 @@ void BM_MadLift10BoxesU16(benchmark::State& state) {
 }
 BENCHMARK(BM_MadLift10BoxesU16)->Unit(benchmark::kMicrosecond);
 
-moth::UDisparityParams u_params(bool ground) {
+moth::UDisparityParams u_params(bool ground, bool keep_pixels = true) {
   moth::UDisparityParams p;
   p.bin_width = 1.0;
   p.max_disparity = 64.0;
   p.ground.enabled = ground;
+  p.keep_pixels = keep_pixels;
   return p;
 }
 
-// U-disparity obstacles of the whole VGA disparity image; arg: V-disparity floor removal.
+// U-disparity obstacles of the whole VGA disparity image; arg 0: V-disparity floor removal,
+// arg 1: keep_pixels. /1/1 is what the pipelines use: the UAV study's U-disparity method and
+// BoxLiftPipeline take each obstacle's world box from its points, so they keep them (the
+// default); /1/0 is for a caller that wants positions and camera-frame boxes only.
 void BM_UDisparityVga(benchmark::State& state) {
   const Scene& s = scene();
   const moth::PinholeCamera camera(s.k);
-  moth::UDisparityLifter lifter(u_params(state.range(0) != 0));
+  moth::UDisparityLifter lifter(u_params(state.range(0) != 0, state.range(1) != 0));
   const moth::DepthOrDisparity range = moth::DepthOrDisparity::disparity(s.disparity.view(), s.rig);
   std::size_t found = 0;
   for (auto _ : state) {
@@ -150,9 +154,15 @@ void BM_UDisparityVga(benchmark::State& state) {
   state.counters["obstacles"] = static_cast<double>(found);
   state.counters["floor"] = lifter.ground_line() ? 1 : 0;
 }
-BENCHMARK(BM_UDisparityVga)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_UDisparityVga)
+    ->Args({1, 1})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Args({0, 0})
+    ->Unit(benchmark::kMicrosecond);
 
-// YOLO & U-disparity of the ten boxes (the box's U-disparity, floor from its rows).
+// YOLO & U-disparity of the ten boxes (the box's U-disparity, floor from its rows); pixels and
+// points kept, as BoxLiftPipeline uses it.
 void BM_UDisparity10Boxes(benchmark::State& state) {
   const Scene& s = scene();
   const moth::PinholeCamera camera(s.k);

@@ -2,6 +2,8 @@
 // obstacle segments and box lifting on a ray-cast scene, depth and disparity inputs, bad input.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -166,6 +168,164 @@ TEST(UDisparity, InvalidParametersThrow) {
   p = {};
   p.max_disparity = 8192.0, p.bin_width = 0.01;
   EXPECT_THROW(UDisparityLifter{p}, moth::InvalidArgument);
+}
+
+// The segments computed the plain way from the lifter's own U-disparity map and floor line
+// (both checked elsewhere): cells over the height threshold, 8-connected by a flood fill,
+// each segment's pixels in raster order, back-projected, medians by sorting.
+struct ReferenceSegment {
+  std::vector<std::int32_t> pixels;
+  std::vector<Eigen::Vector3f> points;
+  int in_box = 0;
+};
+
+float sorted_median(std::vector<float> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5f * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::vector<ReferenceSegment> reference_segments(const UDisparityLifter& lifter,
+                                                 const Image<float>& disp,
+                                                 const moth::StereoRig& rig,
+                                                 const moth::PinholeCamera& cam,
+                                                 const moth::PixelRect& box) {
+  const UDisparityParams& p = lifter.params();
+  const moth::UDisparityMap map = lifter.u_disparity();
+  const int bins = map.bins, cols = map.columns;
+  const auto& line = lifter.ground_line();
+  const float inv_bin = static_cast<float>(1.0 / p.bin_width);
+  const float max_d = static_cast<float>(p.max_disparity);
+  const float tol = static_cast<float>(p.ground.tolerance);
+  std::vector<int> label(static_cast<std::size_t>(bins) * cols, -1);
+  const auto over = [&](int b, int i) {
+    const double d = (b + 0.5) * p.bin_width;
+    const double t = std::ceil(std::max<double>(p.min_count, p.min_height * d / rig.baseline));
+    return map.at(b, map.u0 + i) >= static_cast<std::int32_t>(t);
+  };
+  int nseg = 0;
+  for (int b = 0; b < bins; ++b) {
+    for (int i = 0; i < cols; ++i) {
+      if (label[b * cols + i] >= 0 || !over(b, i)) continue;
+      std::vector<std::pair<int, int>> todo{{b, i}};
+      label[b * cols + i] = nseg;
+      while (!todo.empty()) {
+        const auto [cb, ci] = todo.back();
+        todo.pop_back();
+        for (int nb = cb - 1; nb <= cb + 1; ++nb) {
+          for (int ni = ci - 1; ni <= ci + 1; ++ni) {
+            if (nb < 0 || nb >= bins || ni < 0 || ni >= cols) continue;
+            if (label[nb * cols + ni] >= 0 || !over(nb, ni)) continue;
+            label[nb * cols + ni] = nseg;
+            todo.push_back({nb, ni});
+          }
+        }
+      }
+      ++nseg;
+    }
+  }
+  std::vector<ReferenceSegment> segs(static_cast<std::size_t>(nseg));
+  const float fb = static_cast<float>(rig.fb());
+  for (int v = box.v0; v <= box.v1; ++v) {
+    const float floor_d = line ? static_cast<float>(line->disparity(v)) : -1e30f;
+    for (int i = 0; i < cols; ++i) {
+      const int u = map.u0 + i;
+      const float raw = disp(u, v);
+      if (!(raw > 0.0f) || !(raw < max_d) || std::abs(raw - floor_d) <= tol) continue;
+      const int b = std::min(static_cast<int>(raw * inv_bin), bins - 1);
+      const int s = label[b * cols + i];
+      if (s < 0) continue;
+      const Eigen::Vector3f ray = cam.ray(u, v);
+      const float z = fb / raw, sc = z / ray.z();
+      segs[s].pixels.push_back(v * disp.width() + u);
+      segs[s].points.emplace_back(ray.x() * sc, ray.y() * sc, z);
+    }
+  }
+  std::vector<ReferenceSegment> kept;
+  for (ReferenceSegment& r : segs) {
+    if (r.pixels.size() >= static_cast<std::size_t>(p.min_pixels)) kept.push_back(std::move(r));
+  }
+  std::stable_sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) {
+    return a.pixels.size() > b.pixels.size();
+  });
+  return kept;
+}
+
+void expect_matches(const moth::LiftResult& r, const ReferenceSegment& ref, bool with_pixels) {
+  ASSERT_EQ(r.pixels_used, static_cast<int>(ref.pixels.size()));
+  if (with_pixels) {
+    ASSERT_EQ(r.pixels, ref.pixels);
+    ASSERT_EQ(r.points.size(), ref.points.size());
+    for (std::size_t i = 0; i < ref.points.size(); ++i) ASSERT_EQ(r.points[i], ref.points[i]) << i;
+  } else {
+    EXPECT_TRUE(r.points.empty());
+    EXPECT_TRUE(r.pixels.empty());
+  }
+  Eigen::Vector3f lo = ref.points.front(), hi = lo;
+  for (const Eigen::Vector3f& q : ref.points) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  const Eigen::Vector3d l = lo.cast<double>(), h = hi.cast<double>();
+  for (int a = 0; a < 3; ++a) {
+    std::vector<float> axis;
+    for (const Eigen::Vector3f& q : ref.points) axis.push_back(q[a]);
+    EXPECT_EQ(r.position[a], static_cast<double>(sorted_median(axis))) << "axis " << a;
+    EXPECT_EQ(r.box.centre[a], 0.5 * (l[a] + h[a])) << "axis " << a;
+    EXPECT_EQ(r.box.size[a], h[a] - l[a]) << "axis " << a;
+  }
+}
+
+// The row-vectorised segment pass against the plain reference on random small scenes: random
+// blobs, noise and dropouts, floor removal on and off, several bin widths; pixels, points,
+// medians and extents are exact, with and without keep_pixels.
+TEST(UDisparity, SegmentsMatchThePlainReferenceOnRandomScenes) {
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (int trial = 0; trial < 12; ++trial) {
+    moth::test::LiftScene s = moth::test::small_scene();
+    const int blobs = 1 + trial % 4;
+    for (int i = 0; i < blobs; ++i) {
+      const double z = 2.0 + 5.0 * uni(rng), x = -1.5 + 3.0 * uni(rng);
+      s.blobs.push_back({.z = z, .x0 = x - 0.3, .x1 = x + 0.3, .y0 = -0.9, .y1 = 1.0});
+    }
+    Image<float> disp = s.disparity_image();
+    std::normal_distribution<float> noise(0.0f, 1.0f);
+    for (int v = 0; v < disp.height(); ++v) {
+      for (int u = 0; u < disp.width(); ++u) {
+        const double x = uni(rng);
+        disp(u, v) = x < 0.03 ? 0.0f : x < 0.04 ? kNaN : disp(u, v) * (1.0f + 0.01f * noise(rng));
+      }
+    }
+    UDisparityParams p = scene_params();
+    p.bin_width = trial % 3 == 0 ? 0.25 : trial % 3 == 1 ? 0.5 : 0.3;
+    p.ground.enabled = trial % 2 == 0;
+    const moth::PinholeCamera cam = s.camera();
+    const DepthOrDisparity range = DepthOrDisparity::disparity(disp.view(), s.rig);
+    const moth::PixelRect all{0, 0, disp.width() - 1, disp.height() - 1};
+    for (const bool keep : {true, false}) {
+      p.keep_pixels = keep;
+      UDisparityLifter lifter(p);
+      const std::vector<moth::LiftResult>& got = lifter.obstacles(range, cam);
+      const std::vector<ReferenceSegment> want = reference_segments(lifter, disp, s.rig, cam, all);
+      ASSERT_EQ(got.size(), want.size()) << "trial " << trial;
+      ASSERT_FALSE(got.empty()) << "trial " << trial;
+      for (std::size_t k = 0; k < got.size(); ++k) {
+        SCOPED_TRACE(testing::Message() << "trial " << trial << " segment " << k);
+        expect_matches(got[k], want[k], keep);
+      }
+    }
+    // YOLO & U-disparity of a random box: the box's biggest segment.
+    const double u0 = 140.0 * uni(rng), v0 = 100.0 * uni(rng);
+    const Box2 box = Box2::from_corners(u0, v0, u0 + 10.0 + 60.0 * uni(rng), v0 + 20.0 + 60.0 * uni(rng));
+    p.keep_pixels = true;
+    UDisparityLifter lifter(p);
+    const auto lifted = lifter.lift(box, range, cam);
+    const moth::PixelRect r = moth::clip_box(box, disp.width(), disp.height());
+    const std::vector<ReferenceSegment> want = reference_segments(lifter, disp, s.rig, cam, r);
+    ASSERT_EQ(lifted.has_value(), !want.empty()) << "trial " << trial;
+    if (lifted) {
+      SCOPED_TRACE(testing::Message() << "trial " << trial << " box");
+      expect_matches(*lifted, want.front(), true);
+    }
+  }
 }
 
 static_assert(moth::Lifter<UDisparityLifter, moth::PinholeCamera>);

@@ -29,6 +29,11 @@
 ///    right, y down, z forward), metres, as `MadLifter` reports them. Segments of fewer than
 ///    `min_pixels` pixels are dropped.
 ///
+/// The passes run a row at a time in lanes (moth/sensor/impl/u_disparity_kernels.hpp: bins,
+/// the segment pixels packed by a gather of their cells' labels, the back-projection), with
+/// the same float expressions as one pixel at a time, so the results do not depend on the
+/// instruction set.
+///
 /// `obstacles(range, camera)` runs this on the whole image (the study's U-disparity alone).
 /// `lift(box, range, camera)` gives one object for a 2D box: with `restrict_to_box` (default) the
 /// U-disparity is built from the box's pixels only and the segment with the most pixels is the
@@ -48,6 +53,7 @@
 #include "moth/core/error.hpp"
 #include "moth/sensor/camera_model.hpp"
 #include "moth/sensor/disparity.hpp"
+#include "moth/sensor/impl/u_disparity_kernels.hpp"
 #include "moth/sensor/lifter.hpp"
 
 namespace moth {
@@ -101,7 +107,11 @@ struct UDisparityParams {
   int min_pixels = 50;           ///< Smallest segment, pixels, in [1, 1e8].
   GroundLineParams ground;       ///< Floor removal.
   bool restrict_to_box = true;   ///< `lift`: U-disparity of the box only (YOLO & U-disparity).
-  bool keep_pixels = true;       ///< Fill `LiftResult::pixels` and `points`.
+  /// Fill `LiftResult::pixels` and `points`. The UAV study's tool and `BoxLiftPipeline` take
+  /// each object's world-frame box from its points, so they keep them; a caller that needs only
+  /// positions, camera-frame boxes and spreads can turn this off and save writing every
+  /// segment pixel twice more. Positions, boxes and spreads are the same either way.
+  bool keep_pixels = true;
 
   /// Throws `InvalidArgument` naming the first field out of range.
   void validate() const {
@@ -187,7 +197,9 @@ class UDisparityLifter {
   [[nodiscard]] const std::optional<GroundLine>& ground_line() const noexcept { return ground_; }
   /// The U-disparity map of the last call (valid until the next call).
   [[nodiscard]] UDisparityMap u_disparity() const noexcept {
-    return {bins_, map_cols_, map_u0_, p_.bin_width, std::span<const std::int32_t>(uhist_)};
+    return {bins_, map_cols_, map_u0_, p_.bin_width,
+            std::span<const std::int32_t>(uhist_.data(), static_cast<std::size_t>(bins_) *
+                                                             static_cast<std::size_t>(map_cols_))};
   }
 
  private:
@@ -214,47 +226,66 @@ class UDisparityLifter {
     // Pass 1: disparity of the region (0 = invalid or beyond max_disparity) and the V-disparity.
     disp_.resize(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh));
     const bool ground = p_.ground.enabled;
-    if (ground) vhist_.assign(static_cast<std::size_t>(gh) * static_cast<std::size_t>(bins_), 0);
+    const std::size_t nb = static_cast<std::size_t>(bins_);
+    const auto skip = static_cast<std::uint16_t>(bins_);
+    if (ground) {
+      vhist_.assign(static_cast<std::size_t>(gh) * nb, 0);
+      vrow_.assign(4 * (nb + 1), 0);
+      bin_.resize(static_cast<std::size_t>(gw));
+    }
     range.visit_disparity(fb, [&](const auto& view, const auto& decode) {
       for (int v = g.v0; v <= g.v1; ++v) {
-        const auto* row = view.row(v);
+        const auto* row = view.row(v) + g.u0;
         float* out = disp_.data() + static_cast<std::size_t>(v - g.v0) * gw;
-        std::int32_t* vh =
-            ground ? vhist_.data() + static_cast<std::size_t>(v - g.v0) * bins_ : nullptr;
-        for (int u = g.u0; u <= g.u1; ++u) {
-          float d = decode(row[u]);
-          if (!(d < max_d)) d = 0.0f;
-          out[u - g.u0] = d;
-          if (ground && d > 0.0f) ++vh[static_cast<int>(d * inv_bin)];
+        for (int i = 0; i < gw; ++i) {
+          const float d = decode(row[i]);
+          out[i] = d < max_d ? d : 0.0f;
         }
+        if (!ground) continue;
+        // The row's bins (bins_ for an invalid pixel) into four interleaved row histograms of
+        // bins_ + 1 counters: a row's pixels mostly share a few bins, and one table would
+        // chain every increment on the previous store to the same counter.
+        std::uint16_t* rb = bin_.data();
+        detail::bin_row(out, gw, inv_bin, -1e30f, 1.0f, skip, rb);
+        std::int32_t* h = vrow_.data();
+        const std::size_t hs = nb + 1;
+        int i = 0;
+        for (; i + 4 <= gw; i += 4) {
+          ++h[rb[i]], ++h[hs + rb[i + 1]], ++h[2 * hs + rb[i + 2]], ++h[3 * hs + rb[i + 3]];
+        }
+        for (; i < gw; ++i) ++h[rb[i]];
+        std::int32_t* vh = vhist_.data() + static_cast<std::size_t>(v - g.v0) * nb;
+        for (std::size_t b = 0; b < nb; ++b) {
+          vh[b] = h[b] + h[hs + b] + h[2 * hs + b] + h[3 * hs + b];
+        }
+        std::fill(vrow_.begin(), vrow_.end(), 0);
       }
     });
     ground_.reset();
     if (ground) fit_ground(g, baseline);
 
-    // Pass 2: the U-disparity of region m, floor pixels dropped (zeroed in disp_).
+    // Pass 2: the U-disparity of region m, floor pixels dropped. bins_ (one past the last bin)
+    // marks a pixel that is invalid or on the floor in bin_.
     map_u0_ = m.u0;
     map_cols_ = m.width();
-    uhist_.assign(static_cast<std::size_t>(bins_) * static_cast<std::size_t>(map_cols_), 0);
+    const std::size_t cols = static_cast<std::size_t>(map_cols_);
+    uhist_.assign((nb + 1) * cols, 0);  // + a row for the skip bin, not part of the map
+    bin_.resize(static_cast<std::size_t>(m.height()) * cols);
     const float tol = static_cast<float>(p_.ground.tolerance);
     for (int v = m.v0; v <= m.v1; ++v) {
-      float* row = disp_.data() + static_cast<std::size_t>(v - g.v0) * gw + (m.u0 - g.u0);
+      const float* row = disp_.data() + static_cast<std::size_t>(v - g.v0) * gw + (m.u0 - g.u0);
+      std::uint16_t* bins = bin_.data() + static_cast<std::size_t>(v - m.v0) * cols;
       const float floor_d = ground_ ? static_cast<float>(ground_->disparity(v)) : -1e30f;
-      for (int i = 0; i < map_cols_; ++i) {
-        const float d = row[i];
-        if (!(d > 0.0f)) continue;
-        if (std::abs(d - floor_d) <= tol) {
-          row[i] = 0.0f;
-          continue;
-        }
-        ++uhist_[static_cast<std::size_t>(static_cast<int>(d * inv_bin)) * map_cols_ + i];
-      }
+      detail::bin_row(row, cols, inv_bin, floor_d, tol, skip, bins);
+      std::int32_t* uh = uhist_.data();
+      for (std::size_t i = 0; i < cols; ++i) ++uh[static_cast<std::size_t>(bins[i]) * cols + i];
     }
 
-    // Step 3: cells over the height threshold, 8-connected components.
+    // Step 3: cells over the height threshold, 8-connected components (labels_ has one more
+    // row of −1 for the skip bin).
     label_segments(baseline);
 
-    // Pass 3: each segment's pixels, grouped by segment, back-projected.
+    // Pass 3: each segment's pixels, grouped by segment in raster order, back-projected.
     const std::size_t nseg = seg_count_.size();
     offsets_.assign(nseg + 1, 0);
     for (std::size_t s = 0; s < nseg; ++s) offsets_[s + 1] = offsets_[s] + seg_count_[s];
@@ -262,38 +293,83 @@ class UDisparityLifter {
     all_x_.resize(offsets_[nseg]);
     all_y_.resize(offsets_[nseg]);
     all_z_.resize(offsets_[nseg]);
-    all_pixels_.resize(offsets_[nseg]);
+    // With keep_pixels, each segment's points and pixels go straight into its own buffers,
+    // which step 4 swaps into the results (no copy).
+    const bool keep = p_.keep_pixels;
+    if (keep) {
+      if (pool_points_.size() < nseg) pool_points_.resize(nseg), pool_pixels_.resize(nseg);
+      pts_base_.resize(nseg);
+      pix_base_.resize(nseg);
+      for (std::size_t s = 0; s < nseg; ++s) {
+        pool_points_[s].resize(seg_count_[s]);
+        pool_pixels_[s].resize(seg_count_[s]);
+        pts_base_[s] = pool_points_[s].data();
+        pix_base_[s] = pool_pixels_[s].data();
+      }
+    }
     in_box_.assign(nseg, 0);
+    row_.resize(4 * cols);
+    row_rays_.resize(cols);
+    row_seg_.resize(cols + 8);
+    row_col_.resize(cols + 8);
     const int w = range.width();
-    // Local pointers: the stores below would otherwise make the compiler reload every vector's
-    // data pointer per pixel. z = f·B / d in float, as `DepthOrDisparity` decodes disparity.
+    // z = f·B / d in float, as `DepthOrDisparity` decodes disparity.
     const float fbf = static_cast<float>(fb);
     float *xs = all_x_.data(), *ys = all_y_.data(), *zs = all_z_.data();
-    std::int32_t* pix = all_pixels_.data();
+    Eigen::Vector3f* const* pts_base = pts_base_.data();
+    std::int32_t* const* pix_base = pix_base_.data();
     std::size_t* fill = fill_.data();
+    const std::size_t* offsets = offsets_.data();
     std::int32_t* in_box = in_box_.data();
     const std::int32_t* labels = labels_.data();
-    const std::size_t cols = static_cast<std::size_t>(map_cols_);
+    float *rd = row_.data(), *px = rd + cols, *py = px + cols, *pz = py + cols;
+    Eigen::Vector3f* rays = row_rays_.data();
+    std::int32_t *rseg = row_seg_.data(), *rcol = row_col_.data();
     for (int v = m.v0; v <= m.v1; ++v) {
       const float* row = disp_.data() + static_cast<std::size_t>(v - g.v0) * gw + (m.u0 - g.u0);
+      const std::uint16_t* bins = bin_.data() + static_cast<std::size_t>(v - m.v0) * cols;
+      // The row's segment pixels, packed without a branch.
+      const std::size_t n = detail::pack_segments(bins, cols, labels, rseg, rcol);
+      if (n == 0) continue;
+      // Their rays and disparities, then the points in lanes (a pixel without a ray, z ≤ 0,
+      // is dropped when scattered).
+      for (std::size_t j = 0; j < n; ++j) {
+        const int i = rcol[j];
+        rays[j] = camera.ray(m.u0 + i, v);
+        rd[j] = row[i];
+      }
+      detail::backproject_row(rd, rays[0].data(), n, fbf, px, py, pz);
+      // Copied to their segments a run at a time (a row crosses few segments, so runs are long).
       const bool row_in_box = box && v >= box->v0 && v <= box->v1;
-      for (int i = 0; i < map_cols_; ++i) {
-        const float d = row[i];
-        if (!(d > 0.0f)) continue;
-        const std::int32_t s =
-            labels[static_cast<std::size_t>(static_cast<int>(d * inv_bin)) * cols + i];
-        if (s < 0) continue;
-        const int u = m.u0 + i;
-        const Eigen::Vector3f ray = camera.ray(u, v);
-        if (!(ray.z() > 0.0f)) continue;
-        const float z = fbf / d;
-        const std::size_t k = fill[s]++;
-        const float sc = z / ray.z();
-        xs[k] = ray.x() * sc;
-        ys[k] = ray.y() * sc;
-        zs[k] = z;
-        pix[k] = v * w + u;
-        if (row_in_box && u >= box->u0 && u <= box->u1) ++in_box[s];
+      const int bu0 = box ? box->u0 - m.u0 : 0, bu1 = box ? box->u1 - m.u0 : -1;
+      const std::int32_t base = v * w + m.u0;
+      for (std::size_t j = 0; j < n;) {
+        if (!(rays[j].z() > 0.0f)) {
+          ++j;
+          continue;
+        }
+        const std::int32_t s = rseg[j];
+        std::size_t e = j + 1;
+        while (e < n && rseg[e] == s && rays[e].z() > 0.0f) ++e;
+        const std::size_t len = e - j, at = fill[s];
+        std::copy_n(px + j, len, xs + at);
+        std::copy_n(py + j, len, ys + at);
+        std::copy_n(pz + j, len, zs + at);
+        if (keep) {
+          Eigen::Vector3f* pts = pts_base[s] + (at - offsets[s]);
+          std::int32_t* pixels = pix_base[s] + (at - offsets[s]);
+          for (std::size_t t = 0; t < len; ++t) {
+            pts[t] = Eigen::Vector3f(px[j + t], py[j + t], pz[j + t]);
+            pixels[t] = base + rcol[j + t];
+          }
+        }
+        if (row_in_box) {
+          std::int32_t boxed = 0;
+          for (std::size_t t = j; t < e; ++t) boxed += rcol[t] >= bu0 && rcol[t] <= bu1 ? 1 : 0;
+          in_box[s] += boxed;
+        }
+        fill[s] = at + len;
+        j = e;
       }
     }
 
@@ -324,13 +400,11 @@ class UDisparityLifter {
                             select_, r);
       r.points.clear();
       r.pixels.clear();
-      if (p_.keep_pixels) {
-        r.points.resize(np);
-        for (std::size_t i = 0; i < np; ++i) {
-          r.points[i] = Eigen::Vector3f(all_x_[off + i], all_y_[off + i], all_z_[off + i]);
-        }
-        r.pixels.assign(all_pixels_.begin() + static_cast<std::ptrdiff_t>(offsets_[s]),
-                        all_pixels_.begin() + static_cast<std::ptrdiff_t>(fill_[s]));
+      if (keep) {
+        r.points.swap(pool_points_[static_cast<std::size_t>(s)]);
+        r.pixels.swap(pool_pixels_[static_cast<std::size_t>(s)]);
+        r.points.resize(np);  // fewer than counted when pixels had no ray
+        r.pixels.resize(np);
       }
       kept_in_box.push_back(in_box_[static_cast<std::size_t>(s)]);
     }
@@ -409,7 +483,7 @@ class UDisparityLifter {
 
   // Labels the over-threshold cells of uhist_ into 8-connected segments (labels_, seg_count_).
   void label_segments(double baseline) {
-    const std::size_t cells = uhist_.size();
+    const std::size_t cells = uhist_.size();  // with the skip bin's row, never over threshold
     labels_.assign(cells, -1);
     seg_count_.clear();
     threshold_.resize(static_cast<std::size_t>(bins_));
@@ -459,7 +533,16 @@ class UDisparityLifter {
   int map_cols_ = 0, map_u0_ = 0;
   std::optional<GroundLine> ground_;
   std::vector<float> disp_;
-  std::vector<std::int32_t> vhist_, uhist_, labels_, threshold_, stack_, in_box_, all_pixels_;
+  std::vector<std::uint16_t> bin_;  // pass 2's bin of each pixel of region m (bins_: none)
+  std::vector<float> row_;          // pass 3's packed row: disparity, point
+  std::vector<Eigen::Vector3f> row_rays_;  // pass 3's packed row: rays
+  std::vector<std::int32_t> row_seg_, row_col_, vrow_;
+  // Per segment (label order): the buffers its points and pixels are written to.
+  std::vector<std::vector<Eigen::Vector3f>> pool_points_;
+  std::vector<std::vector<std::int32_t>> pool_pixels_;
+  std::vector<Eigen::Vector3f*> pts_base_;
+  std::vector<std::int32_t*> pix_base_;
+  std::vector<std::int32_t> vhist_, uhist_, labels_, threshold_, stack_, in_box_;
   std::vector<int> order_;
   std::vector<std::size_t> seg_count_, offsets_, fill_;
   std::vector<Candidate> cand_;

@@ -1,0 +1,176 @@
+#pragma once
+/// \file
+/// Row kernels of `UDisparityLifter` (moth/sensor/u_disparity.hpp): plain loops that the
+/// compiler vectorises, compiled a second time for AVX2 and chosen at run time as in
+/// moth/core/simd.hpp. Every kernel gives the same bits on every path: they only multiply,
+/// divide and compare (no sums whose order could change, no fused multiply–add).
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "moth/core/simd.hpp"
+#include "moth/sensor/lifter.hpp"  // detail::pack_lanes
+
+namespace moth::detail {
+
+/// Back-projection of packed pixels: for each of the `n` pixels with disparity `d[i]` (pixels)
+/// and ray (rx, ry, rz) = `ray[3i]`, `ray[3i + 1]`, `ray[3i + 2]`, z = `fb` / d and (x, y) =
+/// (rx, ry) · (z / rz). Pixels with d ≤ 0 or rz ≤ 0 get meaningless values (the caller skips
+/// them).
+inline void backproject_row_plain(const float* d, const float* ray, std::size_t n, float fb,
+                                  float* x, float* y, float* z) noexcept {
+  for (std::size_t i = 0; i < n; ++i) {
+    const float zi = fb / d[i];
+    const float sc = zi / ray[3 * i + 2];
+    x[i] = ray[3 * i] * sc;
+    y[i] = ray[3 * i + 1] * sc;
+    z[i] = zi;
+  }
+}
+
+/// The disparity bin of each of the `n` disparities `d[i]` of one row, or `skip` for a pixel
+/// that is invalid (d ≤ 0, NaN) or on the floor (|d − `floor_d`| ≤ `tol`):
+/// bin = int(d · `inv_bin`) (at most `skip` − 1, should d · inv_bin round up to the bin count),
+/// with 0 ≤ d < max_disparity ensured by the caller.
+inline void bin_row_plain(const float* d, std::size_t n, float inv_bin, float floor_d, float tol,
+                          std::uint16_t skip, std::uint16_t* bins) noexcept {
+  for (std::size_t i = 0; i < n; ++i) {
+    const float di = d[i];
+    const bool keep = di > 0.0f && !(std::abs(di - floor_d) <= tol);
+    const int b = std::min(static_cast<int>(di * inv_bin), skip - 1);
+    bins[i] = keep ? static_cast<std::uint16_t>(b) : skip;
+  }
+}
+
+/// The segment pixels of one row: for i in [0, `n`), s = `labels[bins[i] · n + i]` (the
+/// (column, bin) cell's segment, < 0 for none); the pixels with s ≥ 0 are packed, in order, as
+/// `seg[k]` = s and `col[k]` = i. Returns their count. `seg` and `col` hold `n` + 8 values.
+inline std::size_t pack_segments_plain(const std::uint16_t* bins, std::size_t n,
+                                       const std::int32_t* labels, std::int32_t* seg,
+                                       std::int32_t* col) noexcept {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {  // packed without a branch
+    const std::int32_t s = labels[static_cast<std::size_t>(bins[i]) * n + i];
+    seg[k] = s;
+    col[k] = static_cast<std::int32_t>(i);
+    k += s >= 0 ? 1 : 0;
+  }
+  return k;
+}
+
+#ifdef MOTH_SIMD_AVX2
+MOTH_TARGET_AVX2 inline void backproject_row_avx2(const float* d, const float* ray,
+                                                  std::size_t n, float fb, float* x, float* y,
+                                                  float* z) noexcept {
+  const __m256 vfb = _mm256_set1_ps(fb);
+  const __m256i stride = _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21);
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const float* r = ray + 3 * i;
+    const __m256 zi = _mm256_div_ps(vfb, _mm256_loadu_ps(d + i));
+    const __m256 sc = _mm256_div_ps(zi, _mm256_i32gather_ps(r + 2, stride, 4));
+    _mm256_storeu_ps(x + i, _mm256_mul_ps(_mm256_i32gather_ps(r, stride, 4), sc));
+    _mm256_storeu_ps(y + i, _mm256_mul_ps(_mm256_i32gather_ps(r + 1, stride, 4), sc));
+    _mm256_storeu_ps(z + i, zi);
+  }
+  backproject_row_plain(d + i, ray + 3 * i, n - i, fb, x + i, y + i, z + i);
+}
+
+// Eight pixels of `bin_row_avx2` as 32-bit bins.
+MOTH_TARGET_AVX2 inline __m256i bin_eight_avx2(const float* p, __m256 vinv, __m256 vfloor,
+                                               __m256 vtol, __m256i vlast,
+                                               __m256i vskip) noexcept {
+  const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
+  const __m256 di = _mm256_loadu_ps(p);
+  const __m256 off = _mm256_and_ps(_mm256_sub_ps(di, vfloor), abs_mask);
+  const __m256 keep = _mm256_and_ps(_mm256_cmp_ps(di, _mm256_setzero_ps(), _CMP_GT_OQ),
+                                    _mm256_cmp_ps(off, vtol, _CMP_NLE_UQ));
+  const __m256i b = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(di, vinv)), vlast);
+  return _mm256_blendv_epi8(vskip, b, _mm256_castps_si256(keep));
+}
+
+MOTH_TARGET_AVX2 inline void bin_row_avx2(const float* d, std::size_t n, float inv_bin,
+                                          float floor_d, float tol, std::uint16_t skip,
+                                          std::uint16_t* bins) noexcept {
+  const __m256 vinv = _mm256_set1_ps(inv_bin), vfloor = _mm256_set1_ps(floor_d);
+  const __m256 vtol = _mm256_set1_ps(tol);
+  const __m256i vlast = _mm256_set1_epi32(skip - 1), vskip = _mm256_set1_epi32(skip);
+  std::size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    // packus interleaves the 128-bit halves; the permutation restores pixel order.
+    const __m256i packed =
+        _mm256_packus_epi32(bin_eight_avx2(d + i, vinv, vfloor, vtol, vlast, vskip),
+                            bin_eight_avx2(d + i + 8, vinv, vfloor, vtol, vlast, vskip));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(bins + i),
+                        _mm256_permute4x64_epi64(packed, 0xD8));
+  }
+  bin_row_plain(d + i, n - i, inv_bin, floor_d, tol, skip, bins + i);
+}
+
+MOTH_TARGET_AVX2 inline std::size_t pack_segments_avx2(const std::uint16_t* bins, std::size_t n,
+                                                       const std::int32_t* labels,
+                                                       std::int32_t* seg,
+                                                       std::int32_t* col) noexcept {
+  const auto& kPack = pack_lanes();
+  const __m256i vn = _mm256_set1_epi32(static_cast<int>(n));
+  const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i none = _mm256_set1_epi32(-1);
+  std::size_t k = 0, i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256i b = _mm256_cvtepu16_epi32(
+        _mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + i)));
+    const __m256i c = _mm256_add_epi32(iota, _mm256_set1_epi32(static_cast<int>(i)));
+    const __m256i cell = _mm256_add_epi32(_mm256_mullo_epi32(b, vn), c);
+    const __m256i s = _mm256_i32gather_epi32(labels, cell, 4);
+    const int mask = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(s, none)));
+    const __m256i perm = _mm256_loadu_si256(
+        reinterpret_cast<const __m256i*>(kPack[static_cast<std::size_t>(mask)].data()));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(seg + k), _mm256_permutevar8x32_epi32(s, perm));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(col + k), _mm256_permutevar8x32_epi32(c, perm));
+    k += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(mask)));
+  }
+  for (; i < n; ++i) {
+    const std::int32_t s = labels[static_cast<std::size_t>(bins[i]) * n + i];
+    seg[k] = s;
+    col[k] = static_cast<std::int32_t>(i);
+    k += s >= 0 ? 1 : 0;
+  }
+  return k;
+}
+#endif
+
+/// `backproject_row_plain` with the fastest kernel available.
+inline void backproject_row(const float* d, const float* ray, std::size_t n, float fb, float* x,
+                            float* y, float* z) noexcept {
+#ifdef MOTH_SIMD_AVX2
+  if (simd_isa_available(SimdIsa::kAvx2)) return backproject_row_avx2(d, ray, n, fb, x, y, z);
+#endif
+  backproject_row_plain(d, ray, n, fb, x, y, z);
+}
+
+/// `bin_row_plain` with the fastest kernel available.
+inline void bin_row(const float* d, std::size_t n, float inv_bin, float floor_d, float tol,
+                    std::uint16_t skip, std::uint16_t* bins) noexcept {
+#ifdef MOTH_SIMD_AVX2
+  if (simd_isa_available(SimdIsa::kAvx2)) return bin_row_avx2(d, n, inv_bin, floor_d, tol, skip, bins);
+#endif
+  bin_row_plain(d, n, inv_bin, floor_d, tol, skip, bins);
+}
+
+/// `pack_segments_plain` with the fastest kernel available. The gather's 32-bit cell indices
+/// need (bins + 1) · n < 2^31, which `UDisparityParams` (at most 65535 bins) and image widths
+/// under 32768 give; wider rows take the plain loop.
+inline std::size_t pack_segments(const std::uint16_t* bins, std::size_t n,
+                                 const std::int32_t* labels, std::int32_t* seg,
+                                 std::int32_t* col) noexcept {
+#ifdef MOTH_SIMD_AVX2
+  if (n < 32768 && simd_isa_available(SimdIsa::kAvx2)) {
+    return pack_segments_avx2(bins, n, labels, seg, col);
+  }
+#endif
+  return pack_segments_plain(bins, n, labels, seg, col);
+}
+
+}  // namespace moth::detail
