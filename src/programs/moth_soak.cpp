@@ -4,7 +4,7 @@
 // goals (memory bounded, frame time stable, no output lost).
 //
 //   moth-soak [--preset long-throw|ahat] [--duration S] [--rate HZ] [--seed N] [--frames N]
-//             [--people N] [--eviction-radius M] [--out DIR] [--quiet]
+//             [--start S] [--people N] [--eviction-radius M] [--out DIR] [--quiet]
 //   moth-soak --plot-only DIR/soak_<preset>.csv [--out DIR]   (re-plot and summarise a CSV,
 //                                                              e.g. of an unfinished run)
 //
@@ -201,6 +201,8 @@ int main(int argc, char** argv) {
   app.add_option("--rate", o.rate_hz, "frame rate, Hz (default: the preset's)");
   app.add_option("--seed", o.seed, "scene and noise seed");
   app.add_option("--frames", o.max_frames, "stop after N frames (a short run)");
+  app.add_option("--start", o.start_time,
+                 "simulated time of the first frame, s (default 0; a stretch of the walk, the map starting empty)");
   app.add_option("--people", o.people, "people in the building (default 10)");
   app.add_option("--eviction-radius", o.eviction_radius,
                  "map eviction radius, m (default: long throw 12, AHAT 4; 0: none)");
@@ -264,17 +266,18 @@ int main(int argc, char** argv) {
         tracks << b;
         ++track_rows;
       }
-      if (s.frame % 50 == 49) {
+      const std::int64_t done = s.frame - o.first_frame() + 1;  // frames run so far
+      if (done % 50 == 0) {
         csv.flush();
         tracks.flush();
         if (!csv || !tracks) throw std::runtime_error("writing " + csv_path.string() + " failed");
       }
-      if (progress && s.frame % 20 == 0) {
+      if (progress && done % 20 == 1) {
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-        const double fps = static_cast<double>(s.frame + 1) / std::max(el, 1e-9);
+        const double fps = static_cast<double>(done) / std::max(el, 1e-9);
         std::fprintf(stderr, "\r  frame %lld/%lld  %.1f frames/s  ETA %.0f s  RSS %.0f MiB  voxels %zu   ",
-                     static_cast<long long>(s.frame + 1), static_cast<long long>(frames), fps,
-                     static_cast<double>(frames - s.frame - 1) / fps, s.rss_mib, s.map_voxels);
+                     static_cast<long long>(done), static_cast<long long>(frames), fps,
+                     static_cast<double>(frames - done) / fps, s.rss_mib, s.map_voxels);
       }
     });
     if (progress) std::fprintf(stderr, "\n");

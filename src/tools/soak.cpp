@@ -41,6 +41,9 @@ void SoakOptions::validate() const {
   require_in_range("SoakOptions.people", people, 0, 64);
   if (!std::isfinite(eviction_radius)) raise_invalid("SoakOptions.eviction_radius must be finite");
   require_in_range("SoakOptions.voxel_count_every", voxel_count_every, 1, 1000000);
+  if (!(start_time >= 0.0) || !(start_time < resolved_duration())) {
+    raise_invalid("SoakOptions.start_time must lie in [0, ", resolved_duration(), ") s, got ", start_time);
+  }
 }
 
 double SoakOptions::resolved_duration() const noexcept {
@@ -55,9 +58,13 @@ float SoakOptions::resolved_eviction_radius() const noexcept {
   if (eviction_radius >= 0.0) return static_cast<float>(eviction_radius);
   return preset == SoakPreset::kAhat ? 4.0f : 12.0f;
 }
+std::int64_t SoakOptions::first_frame() const noexcept {
+  return static_cast<std::int64_t>(std::ceil(start_time * resolved_rate() - 1e-9));
+}
 std::int64_t SoakOptions::frame_count() const noexcept {
   const auto all = static_cast<std::int64_t>(std::floor(resolved_duration() * resolved_rate() + 1e-9));
-  return max_frames > 0 ? std::min(all, max_frames) : all;
+  const std::int64_t n = std::max<std::int64_t>(0, all - first_frame());
+  return max_frames > 0 ? std::min(n, max_frames) : n;
 }
 
 void write_soak_row(std::ostream& os, const SoakSample& s) {
@@ -224,7 +231,7 @@ SoakReport run_soak(const SoakOptions& o, const SoakFrameCallback& on_frame) {
   report.voxel = config.map.resolution;
   report.eviction_radius = config.map.eviction_radius;
 
-  const std::int64_t frames = o.frame_count();
+  const std::int64_t frames = o.frame_count(), first = o.first_frame();
   // Every record's memory is touched now, so that the records do not show as growth in the
   // resident memory they measure.
   report.samples.resize(static_cast<std::size_t>(frames));
@@ -234,7 +241,8 @@ SoakReport run_soak(const SoakOptions& o, const SoakFrameCallback& on_frame) {
   Image<std::uint16_t> mm(cam.width, cam.height, 0);
   std::set<TrackId> ids;
   std::size_t voxels = 0;
-  for (std::int64_t f = 0; f < frames; ++f) {
+  for (std::int64_t k = 0; k < frames; ++k) {
+    const std::int64_t f = first + k;
     const double ts = static_cast<double>(f) / rate;
     const Timestamp t = Timestamp::from_seconds(ts);
     const Rigid3d T_world_sensor = building.rig.pose(t);
@@ -259,7 +267,7 @@ SoakReport run_soak(const SoakOptions& o, const SoakFrameCallback& on_frame) {
     const HashedOccupancyMap& map = pipeline.map();
     s.map_blocks = map.block_count();
     s.map_mib = static_cast<double>(map.memory_bytes()) / (1024.0 * 1024.0);
-    if (f % o.voxel_count_every == 0) {
+    if (k % o.voxel_count_every == 0) {
       voxels = 0;
       map.for_each_voxel([&voxels](const VoxelKey&, Occupancy) { ++voxels; });
     }
@@ -276,7 +284,7 @@ SoakReport run_soak(const SoakOptions& o, const SoakFrameCallback& on_frame) {
     s.rig_xy = T_world_sensor.translation().head<2>();
     s.rss_mib = resident_mib();
     if (on_frame) on_frame(s, out);
-    report.samples[static_cast<std::size_t>(f)] = s;
+    report.samples[static_cast<std::size_t>(k)] = s;
   }
   std::int64_t records = 0;
   for (const SoakSample& s : report.samples) records += static_cast<std::int64_t>(s.tracks);

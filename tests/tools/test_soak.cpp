@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -116,6 +117,31 @@ TEST(Soak, SummaryComparesTheLastTenMinutesAndMinutes) {
   EXPECT_FALSE(s.nothing_lost);  // a track record missing downstream
 }
 
+TEST(Soak, AStartTimeRunsAStretchWithTheFullRunsFrameNumbers) {
+  moth::SoakOptions o;
+  o.start_time = 1800.1;  // long throw, 5 Hz: the first frame after it is 9001 at 1800.2 s
+  o.max_frames = 3;
+  o.people = 2;
+  EXPECT_EQ(o.first_frame(), 9001);
+  EXPECT_EQ(o.frame_count(), 3);
+  const moth::SoakReport r = moth::run_soak(o);
+  ASSERT_EQ(r.samples.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(r.samples[i].frame, 9001 + static_cast<std::int64_t>(i));
+    EXPECT_NEAR(r.samples[i].time, 1800.2 + 0.2 * static_cast<double>(i), 1e-9);
+    EXPECT_GT(r.samples[i].map_voxels, 0u);
+  }
+  EXPECT_EQ(r.summary.outputs, 3);
+  EXPECT_TRUE(r.summary.nothing_lost);
+  o.max_frames = 0;
+  o.start_time = 3599.0;
+  EXPECT_EQ(o.frame_count(), 5);  // 3599.0 … 3599.8 s
+  for (const double bad : {3600.0, -1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    o.start_time = bad;
+    EXPECT_THROW(o.validate(), moth::InvalidArgument) << bad;
+  }
+}
+
 TEST(Soak, BadOptionsAreNamed) {
   moth::SoakOptions o;
   o.people = 65;
@@ -153,6 +179,25 @@ TEST(Building, TheWearerComesBackToTheStartAndSeesOnlyWhatIsNear) {
   }
   p.rooms_per_side = 0;
   EXPECT_THROW((void)moth::sim::building_walk(p), moth::InvalidArgument);
+}
+
+TEST(Building, TheWearerWalksStraightThroughTheJunctionOfTwoLaps) {
+  // A lap started at the corridor's west end had a spur there, walked out and back within
+  // seconds (a U-turn at the start point): 2 s before and after the junction the wearer stood at
+  // the same place. The lap now closes on its way between the first two rooms' doorways.
+  moth::sim::BuildingParams p;
+  p.duration = 1200.0;
+  p.people = 0;
+  const moth::sim::Building b = moth::sim::building_walk(p);
+  ASSERT_GE(b.laps, 2);
+  const double lap_time = b.lap_length / b.wearer_speed;
+  EXPECT_NEAR(b.start.x(), 0.5 * p.room_length, 1e-9);
+  for (int k = 1; k < b.laps; ++k) {
+    const double t = k * lap_time;
+    auto at = [&](double s) { return b.rig.pose(moth::Timestamp::from_seconds(s)).translation().head<2>().eval(); };
+    EXPECT_NEAR((at(t) - b.start).norm(), 0.0, 1e-6);
+    EXPECT_NEAR((at(t + 2.0) - at(t - 2.0)).norm(), 4.0 * b.wearer_speed, 0.05) << "lap junction " << k;
+  }
 }
 
 }  // namespace

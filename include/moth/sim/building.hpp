@@ -17,10 +17,19 @@
 /// simulator casts every ray against every static element of a `Scene`, and a building has
 /// hundreds of them.
 ///
-/// The wearer's lap: from the corridor's west end east along the corridor, into each south room
-/// (a loop inside, out again), then west through the north rooms and back to the start. Its
-/// speed is chosen so that a whole number of laps fills the duration, so the rig comes back to
-/// where it started at the end (when one lap fits at `max_wearer_speed`).
+/// The wearer's lap: from the corridor in front of the first pair of doorways (x = half a room
+/// length) into each south room (a loop inside, out again) and on east along the corridor, then
+/// west through the north rooms and back to the start. Its speed is chosen so that a whole
+/// number of laps fills the duration, so the rig comes back to where it started at the end (when
+/// one lap fits at `max_wearer_speed`).
+///
+/// The lap is closed where it crosses the corridor between the first two rooms, as it crosses
+/// between the last two at the east end, so that the junction of two laps is a stretch of walk
+/// like any other. A start at the corridor's west end would add a spur walked out and back (3 m
+/// to the end wall, a U-turn, 3 m back) at each junction only: there a short-range map (AHAT,
+/// 4 m eviction) holds the whole corridor end seen both ways plus the room just left, some 10 %
+/// more known voxels than anywhere else on the lap, and a run's first lap starts there with an
+/// empty map, so only the later laps show it.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -179,9 +188,10 @@ inline PathParams repeat_walk(const std::vector<Waypoint>& wps, double speed, do
   }
 
   // The wearer's lap (see the file comment): waypoints along the corridor's centre line, through
-  // each doorway's centre, and a loop 1.5 m inside each room's walls.
+  // each doorway's centre, and a loop 1.5 m inside each room's walls; it starts and ends on the
+  // corridor's centre line in front of the first rooms' doorways.
   std::vector<Waypoint> lap;
-  const Eigen::Vector2d start(1.0, yc);
+  const Eigen::Vector2d start(0.5 * p.room_length, yc);
   detail::push_waypoint(lap, start);
   auto visit = [&](int i, bool south) {
     const double xc = (i + 0.5) * p.room_length, s = south ? -1.0 : 1.0;

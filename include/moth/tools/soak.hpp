@@ -46,6 +46,12 @@ struct SoakOptions {
   std::uint64_t seed = 20240611;  ///< Scene and noise seed (`sim::kDefaultSeed`).
   /// Stop after this many frames (a short run; the scene is the full duration's); ≤ 0: all.
   std::int64_t max_frames = 0;
+  /// Simulated time of the first frame, s, in [0, duration): a run of one stretch of the walk
+  /// (the scene and the frame numbers are the full run's). The map starts empty there; with
+  /// eviction it holds only the sensor's recent neighbourhood, so a lead-in of ~20 s reproduces
+  /// a moment of the full run (AHAT: 84,092 known voxels at 303.6 s from a start at 280 s, 84,046
+  /// in the full run of session 11).
+  double start_time = 0.0;
   int people = 10;                ///< in [0, 64]
   /// Map blocks farther than this (m) from the sensor are evicted
   /// (`HashedOccupancyMapParams::eviction_radius`); < 0: the preset's soak default (long
@@ -60,7 +66,9 @@ struct SoakOptions {
   [[nodiscard]] double resolved_duration() const noexcept;
   [[nodiscard]] double resolved_rate() const noexcept;
   [[nodiscard]] float resolved_eviction_radius() const noexcept;
-  /// Frames the run processes: duration × rate, capped by `max_frames`.
+  /// Index of the first frame (at `start_time` or the first after it).
+  [[nodiscard]] std::int64_t first_frame() const noexcept;
+  /// Frames the run processes: from `first_frame()` to duration × rate, capped by `max_frames`.
   [[nodiscard]] std::int64_t frame_count() const noexcept;
 };
 
