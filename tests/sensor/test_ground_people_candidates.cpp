@@ -7,6 +7,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <tuple>
 #include <random>
 #include <vector>
 
@@ -188,6 +190,45 @@ TEST(GroundPeopleCandidates, InvalidParametersThrow) {
   EXPECT_THROW(GroundPeopleCandidates(GroundPeopleParams{.min_points = 0}), moth::InvalidArgument);
   EXPECT_THROW(GroundPeopleCandidates(GroundPeopleParams{.max_camera_tilt = 2.0f}),
                moth::InvalidArgument);
+}
+
+// The downsampler's recent-voxel cache (direct-mapped, 64 voxels along x) and its hash table
+// (sized from the previous call, grown by rehashing) only decide how fast a voxel is found:
+// a depth-camera-like raster that spans hundreds of voxels along x, revisits each voxel on the
+// next rows and aliases in the cache, and calls of growing size (tables sized too small) give
+// every voxel once, in first-seen order, with its centroid and point count.
+TEST(VoxelDownsample, CacheAliasingAndTableGrowthKeepEveryVoxel) {
+  moth::VoxelDownsampler ds;
+  moth::Cloud3f out;
+  for (const int rows : {4, 40, 160}) {
+    moth::Cloud3f in;
+    for (int v = 0; v < rows; ++v) {
+      for (int u = 0; u < 1200; ++u) {  // x over 60 m at 5 cm voxels: 1200 voxels
+        in.emplace_back(0.05f * static_cast<float>(u) + 0.0123f, 0.011f * static_cast<float>(v),
+                        2.0f + 0.3f * std::sin(0.01f * static_cast<float>(u)));
+      }
+    }
+    ds.downsample(in, 0.05f, out);
+    const float inv = 1.0f / 0.05f;
+    std::map<std::tuple<int, int, int>, std::size_t> index;
+    std::vector<Eigen::Vector3d> sum;
+    std::vector<std::size_t> count;
+    for (const Eigen::Vector3f& p : in) {
+      const std::tuple<int, int, int> key{static_cast<int>(std::floor(p.x() * inv)),
+                                          static_cast<int>(std::floor(p.y() * inv)),
+                                          static_cast<int>(std::floor(p.z() * inv))};
+      const auto [it, added] = index.try_emplace(key, sum.size());
+      if (added) sum.emplace_back(Eigen::Vector3d::Zero()), count.push_back(0);
+      sum[it->second] += p.cast<double>();
+      ++count[it->second];
+    }
+    ASSERT_EQ(out.size(), sum.size()) << rows << " rows";
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      EXPECT_EQ(ds.points_in_voxel(k), count[k]);
+      EXPECT_LT((out[k].cast<double>() - sum[k] / static_cast<double>(count[k])).norm(), 1e-5)
+          << "voxel " << k;
+    }
+  }
 }
 
 }  // namespace

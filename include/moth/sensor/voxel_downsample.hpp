@@ -20,8 +20,10 @@
 /// vectorises, or AVX2 intrinsics), and the voxel changes between consecutive points become a
 /// bit mask. Each stretch of consecutive points in one voxel (neighbouring pixels usually
 /// share one) is then added to its accumulator once, as a difference of prefix sums, instead of
-/// one hash-table look-up and read-modify-write per point; a direct-mapped cache of 512 recent
-/// voxels (unique within any 8 × 8 × 8 voxels) answers most look-ups before the hash table. A
+/// one hash-table look-up and read-modify-write per point; a direct-mapped cache of 4096 recent
+/// voxels (unique within any 64 × 8 × 8 voxels: 64 along x, the axis image rows run along, so a
+/// depth row's voxels are still cached when the next row revisits them) answers most look-ups
+/// before the hash table. A
 /// stretch that the next block (or the producer's next span) continues is added once.
 /// `add_block_unchecked_avx2` takes points straight from a producer's AVX2 registers.
 ///
@@ -158,8 +160,8 @@ class VoxelDownsampler {
   // is a multiple of 2^-23, and within 2^-23 voxel below. Integer sums do not depend on the
   // summation order, so every path (per point, scalar blocks, AVX2 blocks) gives the same sums.
   static constexpr float kFractionOne = 8388608.0f;  // 2^23
-  // Index slot of the cached accumulator per q: unique within any 8 × 8 × 8 voxels.
-  static constexpr std::size_t kCacheSize = 512;
+  // Index slot of the cached accumulator per q: unique within any 64 × 8 × 8 voxels.
+  static constexpr std::size_t kCacheSize = 4096;
   static constexpr std::int32_t kNoVoxel = std::numeric_limits<std::int32_t>::min();  // |q| < 2^20
 
   [[nodiscard]] static bool in_grid(float s) noexcept {
@@ -263,8 +265,9 @@ class VoxelDownsampler {
   // Index into acc_ of `key`'s voxel, adding it when new. The table stays at most half full.
   [[gnu::noinline]] inline std::size_t find_or_insert(std::uint64_t key);
   void rehash(std::size_t capacity);
-  // Sizes the table for ~4× the previous call's voxel count, so that it stays cache-resident
-  // (voxels are usually far fewer than points); it grows by rehashing when needed.
+  // Sizes the table for ~2× the previous call's voxel count (rounded up to a power of two), so
+  // that it stays cache-resident (voxels are usually far fewer than points); it grows by
+  // rehashing when it gets half full.
   void prepare_table(std::size_t n);
   [[noreturn, gnu::cold]] static void out_of_grid(std::size_t i, const Eigen::Vector3f& p,
                                                   float voxel_size);

@@ -41,7 +41,7 @@ inline void VoxelDownsampler::finish(Cloud3f& out) {
 MOTH_ALWAYS_INLINE std::size_t VoxelDownsampler::acc_index(std::int32_t qx, std::int32_t qy,
                                                            std::int32_t qz) {
   const std::uint64_t key = pack(qx, qy, qz);
-  CacheEntry& c = cache_[static_cast<std::size_t>((qx & 7) | ((qy & 7) << 3) | ((qz & 7) << 6))];
+  CacheEntry& c = cache_[static_cast<std::size_t>((qx & 63) | ((qy & 7) << 6) | ((qz & 7) << 9))];
   if (c.key != key) {
     c.key = key;
     c.acc = static_cast<std::uint32_t>(find_or_insert(key));
@@ -165,7 +165,7 @@ inline void VoxelDownsampler::rehash(std::size_t capacity) {
 }
 
 inline void VoxelDownsampler::prepare_table(std::size_t n) {
-  const std::size_t want = std::bit_ceil(std::max<std::size_t>(4 * last_voxels_, 1024));
+  const std::size_t want = std::bit_ceil(std::max<std::size_t>(2 * last_voxels_, 1024));
   if (keys_.size() < want || keys_.size() > 8 * want) {
     keys_.assign(want, kEmpty);
     slot_acc_.assign(want, 0);
