@@ -265,9 +265,8 @@ class VoxelDownsampler {
   // Index into acc_ of `key`'s voxel, adding it when new. The table stays at most half full.
   [[gnu::noinline]] inline std::size_t find_or_insert(std::uint64_t key);
   void rehash(std::size_t capacity);
-  // Sizes the table for ~2× the previous call's voxel count (rounded up to a power of two), so
-  // that it stays cache-resident (voxels are usually far fewer than points); it grows by
-  // rehashing when it gets half full.
+  // Sizes the table for ~4× the previous call's voxel count, so that it stays cache-resident
+  // (voxels are usually far fewer than points); it grows by rehashing when needed.
   void prepare_table(std::size_t n);
   [[noreturn, gnu::cold]] static void out_of_grid(std::size_t i, const Eigen::Vector3f& p,
                                                   float voxel_size);

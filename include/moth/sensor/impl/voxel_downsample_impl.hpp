@@ -165,7 +165,7 @@ inline void VoxelDownsampler::rehash(std::size_t capacity) {
 }
 
 inline void VoxelDownsampler::prepare_table(std::size_t n) {
-  const std::size_t want = std::bit_ceil(std::max<std::size_t>(2 * last_voxels_, 1024));
+  const std::size_t want = std::bit_ceil(std::max<std::size_t>(4 * last_voxels_, 1024));
   if (keys_.size() < want || keys_.size() > 8 * want) {
     keys_.assign(want, kEmpty);
     slot_acc_.assign(want, 0);
