@@ -41,7 +41,7 @@ inline void VoxelDownsampler::finish(Cloud3f& out) {
 MOTH_ALWAYS_INLINE std::size_t VoxelDownsampler::acc_index(std::int32_t qx, std::int32_t qy,
                                                            std::int32_t qz) {
   const std::uint64_t key = pack(qx, qy, qz);
-  CacheEntry& c = cache_[static_cast<std::size_t>((qx & 7) | ((qy & 7) << 3) | ((qz & 7) << 6))];
+  CacheEntry& c = cache_[static_cast<std::size_t>((qx & 63) | ((qy & 7) << 6) | ((qz & 7) << 9))];
   if (c.key != key) {
     c.key = key;
     c.acc = static_cast<std::uint32_t>(find_or_insert(key));
