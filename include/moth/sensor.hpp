@@ -7,8 +7,9 @@
 /// `StereoMatcher` concept (its SGBM model in `moth/opencv/stereo_sgbm_matcher.hpp`) and the
 /// 2D → 3D lifters (`Lifter`: `MadLifter`, `UDisparityLifter`) of the UAV study, "Vision Based
 /// Object Detection for UAV Applications" (its text names no authors and no year; its latest
-/// cited access date is June 2025). The
-/// `cv::Mat` entry point is in `moth/opencv/depth.hpp`, the HOG people detector in
+/// cited access date is June 2025), with `near_surface_limit` to split a box's background off
+/// before eqs. 1–2 (moth's addition). The `cv::Mat` entry point is in
+/// `moth/opencv/depth.hpp`, the HOG people detector in
 /// `moth/opencv/hog_people_detector.hpp`, the ONNX YOLO detector in
 /// `moth/opencv/yolo_detector.hpp`; the ray-map and 2D box file formats in `moth/io/`
 /// (moth::tools).
@@ -21,6 +22,7 @@
 #include "moth/sensor/ground_people_candidates.hpp"
 #include "moth/sensor/lifter.hpp"
 #include "moth/sensor/mad_lifter.hpp"
+#include "moth/sensor/near_surface.hpp"
 #include "moth/sensor/pinhole_camera.hpp"
 #include "moth/sensor/ray_map_camera.hpp"
 #include "moth/sensor/recorded_detector.hpp"

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   moth::UavStudyOptions o;
   std::string disparity = "noisy-gt";
   int sgbm_disparities = 64, sgbm_block = 5;
-  bool no_floor_cut = false, no_ground_contact = false, table1_only = false;
+  bool no_floor_cut = false, no_ground_contact = false, no_near_surface = false, table1_only = false;
   CLI::App app{"The UAV study's experiments on simulated stereo, Table 1 and RMSE beside the study's"};
   app.add_option("--seeds", o.seeds, "runs of each experiment (default 3)")->check(CLI::Range(1, 1000));
   app.add_option("--first-seed", o.first_seed, "first seed (default 20250601)");
@@ -44,6 +44,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-floor-cut", no_floor_cut, "leave out the YOLO-MAD floor-cut rows");
   app.add_flag("--no-ground-contact", no_ground_contact,
                "floor-cut boxes keep the bottom of their points (default: ending just above the floor, they reach it)");
+  app.add_flag("--no-near-surface", no_near_surface,
+               "floor-cut rows keep the pixels behind the near surface (default: dropped, see moth/sensor/near_surface.hpp)");
   app.add_option("--variant-n", o.variant_n, "n of the YOLO-MAD sensitivity row, 0 = none (default 3)")
       ->check(CLI::Range(0.0, 1e6));
   app.add_flag("--table1-only", table1_only, "run Exp. 1 only (no tracking RMSE)");
@@ -54,6 +56,7 @@ int main(int argc, char** argv) {
   }
   o.mad_floor_cut = !no_floor_cut;
   o.mad_ground_contact = !no_ground_contact;
+  o.mad_near_surface = !no_near_surface;
   o.tracking = !table1_only;
   try {
     if (disparity == "sgbm") {

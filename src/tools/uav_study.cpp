@@ -15,6 +15,7 @@
 #include "moth/geometry/box3.hpp"
 #include "moth/pipeline/box_lift_pipeline.hpp"
 #include "moth/sensor/lifter.hpp"
+#include "moth/sensor/near_surface.hpp"
 #include "moth/sensor/pinhole_camera.hpp"
 #include "moth/sim/uav_scenes.hpp"
 
@@ -205,9 +206,36 @@ class FloorCut {
     return out_;
   }
 
+  // The near-surface cut (UavStudyOptions::mad_near_surface), after `apply` and on its image:
+  // within each box, the pixels beyond the near surface's limit (moth/sensor/near_surface.hpp,
+  // eq. 2's `n`) are cleared, so that eqs. 1-2 see the object without the wall behind it.
+  // Boxes are cut one after the other; a pixel in two boxes is cleared if either cuts it.
+  const Image<float>& cut_far_surfaces(const std::vector<Detection2D>& boxes, double fb, double n) {
+    for (const Detection2D& b : boxes) {
+      const PixelRect r = clip_box(b.box, out_.width(), out_.height());
+      if (r.empty()) continue;
+      depths_.clear();
+      for (int v = r.v0; v <= r.v1; ++v) {
+        for (int u = r.u0; u <= r.u1; ++u) {
+          if (out_(u, v) > 0.0f) depths_.push_back(fb / out_(u, v));
+        }
+      }
+      const std::optional<double> limit = near_surface_limit(depths_, n);
+      if (!limit) continue;
+      const double d_min = fb / *limit;  // beyond the limit in depth = below it in disparity
+      for (int v = r.v0; v <= r.v1; ++v) {
+        for (int u = r.u0; u <= r.u1; ++u) {
+          if (out_(u, v) > 0.0f && out_(u, v) < d_min) out_(u, v) = 0.0f;
+        }
+      }
+    }
+    return out_;
+  }
+
  private:
   Image<float> out_;
   std::vector<PixelRect> written_;
+  std::vector<double> depths_;
 };
 
 double best_iou(const std::vector<Box3>& boxes, const Box3& truth) {
@@ -288,15 +316,9 @@ std::vector<UavIouRow> run_experiment_1(const UavStudyOptions& o, const sim::Ste
         const Image<float>& cut = floor_cut.apply(disparity, people, camera, T, fb, o.mad_floor_height);
         cut_range = DepthOrDisparity::disparity(cut.view(), rig_of(stereo));
         cut_ms = ms_since(t0);
-        t0 = Clock::now();
-        found.clear();
-        for (const auto& b : people) {
-          if (auto lift = mad.lift(b.box, cut_range, camera)) found.push_back(world_box(lift->points, T));
-        }
-        if (o.mad_ground_contact) reach_floor(found, o.ground_contact_reach());
-        acc[4].add(best_iou(found, truth), cut_ms + ms_since(t0));
       }
 
+      // The sensitivity row reads the floor cut alone (eqs. 1-2 with another n, nothing else).
       if (o.variant_n > 0.0) {
         t0 = Clock::now();
         found.clear();
@@ -305,6 +327,17 @@ std::vector<UavIouRow> run_experiment_1(const UavStudyOptions& o, const sim::Ste
         }
         if (o.mad_floor_cut && o.mad_ground_contact) reach_floor(found, o.ground_contact_reach());
         acc[5].add(best_iou(found, truth), cut_ms + ms_since(t0));
+      }
+
+      if (o.mad_floor_cut) {
+        t0 = Clock::now();
+        if (o.mad_near_surface) (void)floor_cut.cut_far_surfaces(people, fb, o.mad.n);
+        found.clear();
+        for (const auto& b : people) {
+          if (auto lift = mad.lift(b.box, cut_range, camera)) found.push_back(world_box(lift->points, T));
+        }
+        if (o.mad_ground_contact) reach_floor(found, o.ground_contact_reach());
+        acc[4].add(best_iou(found, truth), cut_ms + ms_since(t0));
       }
 
       if (images.labels.width() == stereo.width && images.labels.height() == stereo.height) {
@@ -401,16 +434,19 @@ std::vector<UavRmseRow> run_tracking(const UavStudyOptions& o, const sim::Stereo
       if (o.mad_floor_cut) {
         const Image<float>& cut = floor_cut.apply(disparity, boxes, camera, T, fb, o.mad_floor_height);
         cut_range = DepthOrDisparity::disparity(cut.view(), rig_of(stereo));
+      }
+      if (o.variant_n > 0.0) {  // the floor cut alone, as in Exp. 1
+        (void)var_pipe.step(0, cut_range, T, t);
+        score_tracks(var_pipe, scene, t, label, o.rmse_gate, vs);
+      }
+      if (o.mad_floor_cut) {
+        if (o.mad_near_surface) (void)floor_cut.cut_far_surfaces(boxes, fb, o.mad.n);
         (void)cut_pipe.step(0, cut_range, T, t);
         score_tracks(cut_pipe, scene, t, label, o.rmse_gate, cs);
       }
       if (with_yolo_u) {
         (void)u_pipe.step(0, range, T, t);
         score_tracks(u_pipe, scene, t, label, o.rmse_gate, us);
-      }
-      if (o.variant_n > 0.0) {
-        (void)var_pipe.step(0, cut_range, T, t);
-        score_tracks(var_pipe, scene, t, label, o.rmse_gate, vs);
       }
     }
     if (mad_sum.empty()) mad_sum.resize(nt), cut_sum.resize(nt), u_sum.resize(nt), var_sum.resize(nt);
@@ -442,10 +478,11 @@ std::string fmt(const char* f, double v) {
 }
 
 // A row's name in the Markdown tables.
-std::string row_name(UavMethod m, double n, bool floor_cut) {
+std::string row_name(UavMethod m, double n, bool floor_cut, bool near_surface) {
   switch (m) {
     case UavMethod::kYoloMad: return fmt("YOLO-MAD (n = %g), eqs. 1-2 as published", n);
-    case UavMethod::kYoloMadFloorCut: return fmt("YOLO-MAD (n = %g), floor cut (moth)", n);
+    case UavMethod::kYoloMadFloorCut:
+      return fmt("YOLO-MAD (n = %g), floor cut", n) + (near_surface ? " + near surface" : "") + " (moth)";
     case UavMethod::kYoloMadVariant:
       return fmt("YOLO-MAD (n = %g)", n) + (floor_cut ? ", floor cut" : "") + ", moth sensitivity row";
     case UavMethod::kVisibleSurface: return "visible-surface bound (labels; not a method)";
@@ -532,6 +569,7 @@ UavStudyReport run_uav_study(const UavStudyOptions& options) {
   r.mad_floor_height = options.mad_floor_height;
   r.mad_ground_contact = options.mad_ground_contact;
   r.ground_contact_reach = options.ground_contact_reach();
+  r.mad_near_surface = options.mad_near_surface;
   r.table1 = run_experiment_1(options, stereo);
   for (const auto& [e, both] : {std::pair{sim::UavExperiment::kSquareLoop, true},
                                 std::pair{sim::UavExperiment::kTwoPeople, false},
@@ -552,6 +590,7 @@ std::string uav_study_markdown(const UavStudyReport& r) {
     << " seed(s), " << fmt("%.2f", r.duration_scale)
     << " of each experiment's duration. Floor cut: the box's pixels at most "
     << fmt("%.2f m", r.mad_floor_height) << " above the floor dropped before eqs. 1-2"
+    << (r.mad_near_surface ? "; then, within each box, the pixels beyond the near surface (Otsu split, eq. 2's n) dropped (not for the sensitivity row)" : std::string())
     << (r.mad_ground_contact ? "; Exp. 1's floor-cut boxes ending at most " + fmt("%.2f", r.ground_contact_reach) + " m above the floor reach down to it (ground contact)" : std::string())
     << ". moth's times: one core of this machine, the method "
        "alone (no rendering, no detector); the study's: Python on a Jetson, YOLOv8 included.\n\n";
@@ -564,7 +603,7 @@ std::string uav_study_markdown(const UavStudyReport& r) {
     for (const auto& p : kUavStudyTable1) {
       if (p.method == row.method) paper = &p;
     }
-    const std::string name = row_name(row.method, row.n, r.mad_floor_cut);
+    const std::string name = row_name(row.method, row.n, r.mad_floor_cut, r.mad_near_surface);
     s << "| " << name << " | " << fmt("%.3f", row.mean_iou) << " | " << fmt("%.3f", row.ci95)
       << " | " << fmt("%.2f", row.ms_per_frame) << " | " << row.frames << " | "
       << fmt("%.2f", row.found) << " | ";
@@ -593,7 +632,7 @@ std::string uav_study_markdown(const UavStudyReport& r) {
     }
     const std::string target = row.target == 0 ? std::string("all") : std::to_string(row.target);
     const double n = row.method == UavMethod::kYoloMadVariant ? r.variant_n : r.mad_n;
-    const std::string name = row_name(row.method, n, r.mad_floor_cut);
+    const std::string name = row_name(row.method, n, r.mad_floor_cut, r.mad_near_surface);
     if (row.method == UavMethod::kYoloMadVariant) study = "-";
     s << "| " << row.experiment << " | " << name << " | " << target << " | "
       << fmt("%.3f", row.rmse_xy) << " | " << fmt("%.3f", row.rmse_x) << " | "

@@ -13,6 +13,7 @@
 #include "moth/sensor/disparity.hpp"
 #include "moth/sensor/lifter.hpp"
 #include "moth/sensor/mad_lifter.hpp"
+#include "moth/sensor/near_surface.hpp"
 #include "moth/sensor/pinhole_camera.hpp"
 
 namespace {
@@ -540,4 +541,44 @@ TEST(MadLifter, ClosedFormRaysMatchTheRayTableWithinRounding) {
   // A distorted camera reports no linear map (the table path).
   k.k1 = -0.05;
   EXPECT_FALSE(PinholeCamera(k).linear_pinhole().has_value());
+}
+
+// near_surface_limit: a person (about half the box) in front of a wall 5 m behind is split off
+// at its own median + n · MAD; a person alone (a depth ramp front to back, which Otsu also
+// splits) has no limit; non-finite depths are skipped; bad parameters throw.
+TEST(NearSurface, SplitsOffTheWallBehindAndLeavesASingleSurfaceAlone) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> person(5.0, 0.05), wall(10.0, 0.12);
+  std::vector<double> depths;
+  for (int i = 0; i < 520; ++i) depths.push_back(person(rng));
+  for (int i = 0; i < 480; ++i) depths.push_back(wall(rng));
+  const std::optional<double> limit = moth::near_surface_limit(depths, 15.0);
+  ASSERT_TRUE(limit.has_value());
+  EXPECT_GT(*limit, 5.3);  // every person depth (6 sigma) is kept
+  EXPECT_LT(*limit, 9.4);  // every wall depth (5 sigma) is dropped
+  // The same with NaN, inf, 0 and negative depths mixed in: they are skipped.
+  std::vector<double> noisy = depths;
+  noisy.insert(noisy.begin() + 100, {std::numeric_limits<double>::quiet_NaN(),
+                                     std::numeric_limits<double>::infinity(), 0.0, -3.0});
+  const std::optional<double> noisy_limit = moth::near_surface_limit(noisy, 15.0);
+  ASSERT_TRUE(noisy_limit.has_value());
+  EXPECT_DOUBLE_EQ(*noisy_limit, *limit);
+
+  // One surface: a person's depth ramp of 0.4 m with noise, and a flat patch.
+  std::uniform_real_distribution<double> ramp(4.8, 5.2);
+  std::normal_distribution<double> noise(0.0, 0.03);
+  std::vector<double> alone;
+  for (int i = 0; i < 1000; ++i) alone.push_back(ramp(rng) + noise(rng));
+  EXPECT_FALSE(moth::near_surface_limit(alone, 15.0).has_value());
+  EXPECT_FALSE(moth::near_surface_limit(std::vector<double>(50, 3.0), 15.0).has_value());
+  // Too few usable depths.
+  EXPECT_FALSE(moth::near_surface_limit(std::vector<double>{}, 15.0).has_value());
+  EXPECT_FALSE(moth::near_surface_limit(std::vector<double>{4.0}, 15.0).has_value());
+  EXPECT_FALSE(moth::near_surface_limit(std::vector<double>(8, std::numeric_limits<double>::quiet_NaN()), 15.0)
+                   .has_value());
+  // Bad parameters.
+  EXPECT_THROW((void)moth::near_surface_limit(depths, 0.0), moth::InvalidArgument);
+  EXPECT_THROW((void)moth::near_surface_limit(depths, std::numeric_limits<double>::quiet_NaN()),
+               moth::InvalidArgument);
+  EXPECT_THROW((void)moth::near_surface_limit(depths, 15.0, 1), moth::InvalidArgument);
 }

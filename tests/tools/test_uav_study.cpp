@@ -62,7 +62,7 @@ TEST(UavStudy, SmallRunGivesEveryRowAtSaneLevelsAndRepeatsExactly) {
   EXPECT_TRUE(exp4);
   const std::string md = moth::uav_study_markdown(r);
   for (const char* s : {"| Cluster |", "| U-disparity |", "| YOLO & U-disparity |", "YOLO-MAD (n = 15)",
-                        "floor cut (moth)",
+                        "floor cut + near surface (moth)",
                         "0.498", "0.2183", "0.37 m", "simulated"}) {
     EXPECT_NE(md.find(s), std::string::npos) << s;
   }
@@ -81,7 +81,7 @@ TEST(UavStudy, SmallRunGivesEveryRowAtSaneLevelsAndRepeatsExactly) {
 }
 
 // The floor-cut row is no worse than the published row on a small run, nor with ground contact
-// than without; `tracking = false` runs
+// or the near-surface cut than without; `tracking = false` runs
 // Table 1 only; with the floor cut off its row is absent; a NaN floor height is refused.
 TEST(UavStudy, FloorCutRowIsNoWorseThanThePublishedRowAndTablesOnlyRunsExpOne) {
   auto o = small_run();
@@ -107,6 +107,17 @@ TEST(UavStudy, FloorCutRowIsNoWorseThanThePublishedRowAndTablesOnlyRunsExpOne) {
   EXPECT_NE(cut, cut_off);
   EXPECT_GE(cut, cut_off - 0.01);
   o.mad_ground_contact = true;
+  // Without the near-surface cut the row is named without it and is no better.
+  o.mad_near_surface = false;
+  const moth::UavStudyReport far = moth::run_uav_study(o);
+  double cut_far = -1.0;
+  for (const auto& row : far.table1) {
+    if (row.method == moth::UavMethod::kYoloMadFloorCut) cut_far = row.mean_iou;
+  }
+  ASSERT_GE(cut_far, 0.0);
+  EXPECT_GE(cut, cut_far - 0.01);
+  EXPECT_NE(moth::uav_study_markdown(far).find("| YOLO-MAD (n = 15), floor cut (moth) |"), std::string::npos);
+  o.mad_near_surface = true;
   o.mad_floor_cut = false;
   const moth::UavStudyReport none = moth::run_uav_study(o);
   for (const auto& row : none.table1) EXPECT_NE(row.method, moth::UavMethod::kYoloMadFloorCut);

@@ -25,6 +25,13 @@
 ///   the hypothesis holds again on most frames. With `mad_ground_contact` (on by default) the
 ///   row's boxes then reach down to the floor when they end just above it: the cut took the
 ///   feet with the floor.
+///   With `mad_near_surface` (on by default) the row then drops, within each box, the pixels
+///   beyond the near surface (`near_surface_limit`, moth/sensor/near_surface.hpp: an Otsu split
+///   of the box's depths that counts only when the far class lies beyond the near class's
+///   median + n · MAD). Why: where the background between the legs and beside the arms is
+///   about half of the box, the MAD spans the gap to the wall and the 15-MAD band keeps the
+///   wall (on 8 % of the detected frames of seeds 20250601–03 the box reached the wall 5 m
+///   behind the person: IoU below 0.06).
 /// - YOLO-MAD with another n (`variant_n`, a sensitivity check; with the floor cut when that is
 ///   on), and the visible-surface bound (the box of the person's own pixels, from the label
 ///   image: what any method that boxes the seen surface can reach against a full-extent cuboid).
@@ -135,6 +142,8 @@ struct UavStudyOptions {
   /// a person in these scenes stands on it, so the box gets back the height the cut took. A
   /// person seated or on stairs keeps the box of the seen points (its bottom is higher).
   bool mad_ground_contact = true;
+  /// The near-surface cut of the floor-cut rows (not the study's; see the file comment).
+  bool mad_near_surface = true;
   /// Height above the floor (m) up to which a floor-cut box's bottom counts as standing on it:
   /// 2 · `mad_floor_height`.
   [[nodiscard]] double ground_contact_reach() const noexcept { return 2.0 * mad_floor_height; }
@@ -185,6 +194,7 @@ struct UavStudyReport {
   double mad_floor_height = 0.1;  ///< m
   bool mad_ground_contact = true;
   double ground_contact_reach = 0.2;  ///< m, `UavStudyOptions::ground_contact_reach()`
+  bool mad_near_surface = true;
   std::vector<UavIouRow> table1;
   std::vector<UavRmseRow> rmse;
   int seeds = 0;
