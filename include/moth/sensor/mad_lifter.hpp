@@ -68,21 +68,27 @@ inline std::size_t pack_band_scalar(const float* z, std::size_t n, float median,
 }
 
 #ifdef MOTH_SIMD_AVX2
+/// Eq. 2's test on eight depths `d`: the lanes with d > 0 and |d − `median`| ≤ `band` as a
+/// movemask (bit k = lane k).
+MOTH_TARGET_AVX2 inline int band_mask_avx2(__m256 d, __m256 median, __m256 band) noexcept {
+  const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
+  const __m256 dev = _mm256_and_ps(_mm256_sub_ps(d, median), abs_mask);
+  const __m256 in = _mm256_and_ps(_mm256_cmp_ps(d, _mm256_setzero_ps(), _CMP_GT_OQ),
+                                  _mm256_cmp_ps(dev, band, _CMP_LE_OQ));
+  return _mm256_movemask_ps(in);
+}
+
 /// `pack_band_scalar` eight depths at a time (the same columns and depths).
 MOTH_TARGET_AVX2 inline std::size_t pack_band_avx2(const float* z, std::size_t n, float median,
                                                    float band, std::int32_t u0,
                                                    std::int32_t* us, float* zs) noexcept {
   const auto& lanes = pack_lanes();
-  const __m256 vm = _mm256_set1_ps(median), vb = _mm256_set1_ps(band), zero = _mm256_setzero_ps();
-  const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
+  const __m256 vm = _mm256_set1_ps(median), vb = _mm256_set1_ps(band);
   const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   std::size_t c = 0, i = 0;
   for (; i + 8 <= n; i += 8) {
     const __m256 d = _mm256_loadu_ps(z + i);
-    const __m256 dev = _mm256_and_ps(_mm256_sub_ps(d, vm), abs_mask);
-    const __m256 in = _mm256_and_ps(_mm256_cmp_ps(d, zero, _CMP_GT_OQ),
-                                    _mm256_cmp_ps(dev, vb, _CMP_LE_OQ));
-    const int mask = _mm256_movemask_ps(in);
+    const int mask = band_mask_avx2(d, vm, vb);
     const __m256i perm = _mm256_loadu_si256(
         reinterpret_cast<const __m256i*>(lanes[static_cast<std::size_t>(mask)].data()));
     const __m256i u = _mm256_add_epi32(_mm256_set1_epi32(u0 + static_cast<std::int32_t>(i)), iota);
@@ -121,17 +127,13 @@ MOTH_TARGET_AVX2 inline std::size_t pack_band_linear_avx2(const float* z, const 
                                                           std::int32_t* cols, float* xs,
                                                           float* ys, float* zs) noexcept {
   const auto& lanes = pack_lanes();
-  const __m256 vm = _mm256_set1_ps(median), vb = _mm256_set1_ps(band), zero = _mm256_setzero_ps();
+  const __m256 vm = _mm256_set1_ps(median), vb = _mm256_set1_ps(band);
   const __m256 vy = _mm256_set1_ps(b);
-  const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
   const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   std::size_t c = 0, i = 0;
   for (; i + 8 <= n; i += 8) {
     const __m256 d = _mm256_loadu_ps(z + i);
-    const __m256 dev = _mm256_and_ps(_mm256_sub_ps(d, vm), abs_mask);
-    const __m256 in = _mm256_and_ps(_mm256_cmp_ps(d, zero, _CMP_GT_OQ),
-                                    _mm256_cmp_ps(dev, vb, _CMP_LE_OQ));
-    const int mask = _mm256_movemask_ps(in);
+    const int mask = band_mask_avx2(d, vm, vb);
     const __m256i perm = _mm256_loadu_si256(
         reinterpret_cast<const __m256i*>(lanes[static_cast<std::size_t>(mask)].data()));
     const __m256 x = _mm256_mul_ps(d, _mm256_loadu_ps(a + i)), y = _mm256_mul_ps(d, vy);
