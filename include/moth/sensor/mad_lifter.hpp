@@ -36,6 +36,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cmath>
 #include <cstdint>
@@ -78,6 +79,13 @@ MOTH_TARGET_AVX2 inline int band_mask_avx2(__m256 d, __m256 median, __m256 band)
   return _mm256_movemask_ps(in);
 }
 
+/// The left-pack permutation of `mask`'s lanes (`pack_lanes()` row `mask`).
+MOTH_TARGET_AVX2 inline __m256i pack_permutation_avx2(
+    const std::array<std::array<std::int32_t, 8>, 256>& lanes, int mask) noexcept {
+  const std::int32_t* row = lanes[static_cast<std::size_t>(mask)].data();
+  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row));
+}
+
 /// `pack_band_scalar` eight depths at a time (the same columns and depths).
 MOTH_TARGET_AVX2 inline std::size_t pack_band_avx2(const float* z, std::size_t n, float median,
                                                    float band, std::int32_t u0,
@@ -89,8 +97,7 @@ MOTH_TARGET_AVX2 inline std::size_t pack_band_avx2(const float* z, std::size_t n
   for (; i + 8 <= n; i += 8) {
     const __m256 d = _mm256_loadu_ps(z + i);
     const int mask = band_mask_avx2(d, vm, vb);
-    const __m256i perm = _mm256_loadu_si256(
-        reinterpret_cast<const __m256i*>(lanes[static_cast<std::size_t>(mask)].data()));
+    const __m256i perm = pack_permutation_avx2(lanes, mask);
     const __m256i u = _mm256_add_epi32(_mm256_set1_epi32(u0 + static_cast<std::int32_t>(i)), iota);
     _mm256_storeu_ps(zs + c, _mm256_permutevar8x32_ps(d, perm));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(us + c), _mm256_permutevar8x32_epi32(u, perm));
@@ -134,8 +141,7 @@ MOTH_TARGET_AVX2 inline std::size_t pack_band_linear_avx2(const float* z, const 
   for (; i + 8 <= n; i += 8) {
     const __m256 d = _mm256_loadu_ps(z + i);
     const int mask = band_mask_avx2(d, vm, vb);
-    const __m256i perm = _mm256_loadu_si256(
-        reinterpret_cast<const __m256i*>(lanes[static_cast<std::size_t>(mask)].data()));
+    const __m256i perm = pack_permutation_avx2(lanes, mask);
     const __m256 x = _mm256_mul_ps(d, _mm256_loadu_ps(a + i)), y = _mm256_mul_ps(d, vy);
     _mm256_storeu_ps(xs + c, _mm256_permutevar8x32_ps(x, perm));
     _mm256_storeu_ps(ys + c, _mm256_permutevar8x32_ps(y, perm));
