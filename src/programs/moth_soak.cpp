@@ -250,7 +250,7 @@ int main(int argc, char** argv) {
     if (!tracks) throw std::runtime_error("cannot write " + tracks_path.string());
     csv << moth::kSoakCsvHeader << '\n';
     tracks << "frame,time,track_id,label,x,y\n";
-    const std::int64_t frames = o.frame_count();
+    const std::int64_t frames = o.frame_count(), first = o.first_frame();
     const bool progress = !quiet && isatty(fileno(stderr)) != 0;
     std::printf("moth-soak %s: %lld frames at %.3g Hz (%.1f simulated min); writing %s\n", name.c_str(),
                 static_cast<long long>(frames), o.resolved_rate(), static_cast<double>(frames) / o.resolved_rate() / 60.0, csv_path.c_str());
@@ -266,7 +266,7 @@ int main(int argc, char** argv) {
         tracks << b;
         ++track_rows;
       }
-      const std::int64_t done = s.frame - o.first_frame() + 1;  // frames run so far
+      const std::int64_t done = s.frame - first + 1;  // frames run so far
       if (done % 50 == 0) {
         csv.flush();
         tracks.flush();

@@ -210,7 +210,7 @@ class FloorCut {
   // within each box, the pixels beyond the near surface's limit (moth/sensor/near_surface.hpp,
   // eq. 2's `n`) are cleared, so that eqs. 1-2 see the object without the wall behind it.
   // Boxes are cut one after the other; a pixel in two boxes is cleared if either cuts it.
-  const Image<float>& cut_far_surfaces(const std::vector<Detection2D>& boxes, double fb, double n) {
+  void cut_far_surfaces(const std::vector<Detection2D>& boxes, double fb, double n) {
     for (const Detection2D& b : boxes) {
       const PixelRect r = clip_box(b.box, out_.width(), out_.height());
       if (r.empty()) continue;
@@ -229,7 +229,6 @@ class FloorCut {
         }
       }
     }
-    return out_;
   }
 
  private:
@@ -331,7 +330,7 @@ std::vector<UavIouRow> run_experiment_1(const UavStudyOptions& o, const sim::Ste
 
       if (o.mad_floor_cut) {
         t0 = Clock::now();
-        if (o.mad_near_surface) (void)floor_cut.cut_far_surfaces(people, fb, o.mad.n);
+        if (o.mad_near_surface) floor_cut.cut_far_surfaces(people, fb, o.mad.n);
         found.clear();
         for (const auto& b : people) {
           if (auto lift = mad.lift(b.box, cut_range, camera)) found.push_back(world_box(lift->points, T));
@@ -440,7 +439,7 @@ std::vector<UavRmseRow> run_tracking(const UavStudyOptions& o, const sim::Stereo
         score_tracks(var_pipe, scene, t, label, o.rmse_gate, vs);
       }
       if (o.mad_floor_cut) {
-        if (o.mad_near_surface) (void)floor_cut.cut_far_surfaces(boxes, fb, o.mad.n);
+        if (o.mad_near_surface) floor_cut.cut_far_surfaces(boxes, fb, o.mad.n);
         (void)cut_pipe.step(0, cut_range, T, t);
         score_tracks(cut_pipe, scene, t, label, o.rmse_gate, cs);
       }

@@ -74,7 +74,7 @@ std::optional<Reference> reference_lift(const Box2& box, const DepthOrDisparity&
     if (!(std::abs(d[i] - med) <= band)) continue;
     const int u = idx[i] % range.width(), v = idx[i] / range.width();
     Eigen::Vector3f p;
-    if (cam.is_distortion_free()) {  // the closed form of the file comment
+    if (cam.linear_pinhole()) {  // the closed form of the file comment
       const moth::PinholeIntrinsics& k = cam.intrinsics();
       p = Eigen::Vector3f(d[i] * static_cast<float>((u - k.cx) / k.fx),
                           d[i] * static_cast<float>((v - k.cy) / k.fy), d[i]);

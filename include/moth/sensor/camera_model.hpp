@@ -39,6 +39,7 @@ concept CameraModel = requires(const C& c, int u, int v, const Eigen::Vector3f& 
 /// ((u − cx)/fx, (v − cy)/fy, 1), i.e. u = fx·X/Z + cx, v = fy·Y/Z + cy. Pixels; fx, fy > 0.
 struct LinearPinhole {
   double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;
+  bool operator==(const LinearPinhole&) const = default;
 };
 
 /// An optional capability of a `CameraModel`: `c.linear_pinhole()` (const) gives

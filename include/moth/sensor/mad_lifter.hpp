@@ -366,8 +366,7 @@ class MadLifter {
     const std::optional<LinearPinhole> lin = linear_pinhole_of(camera);
     if (!lin) return nullptr;
     const int w = static_cast<int>(camera.width()), h = static_cast<int>(camera.height());
-    if (!(lin_ && lin_->fx == lin->fx && lin_->fy == lin->fy && lin_->cx == lin->cx &&
-          lin_->cy == lin->cy && lin_w_ == w && lin_h_ == h)) {
+    if (!(lin_ == lin && lin_w_ == w && lin_h_ == h)) {
       lin_ = lin, lin_w_ = w, lin_h_ = h;
       a_.assign(static_cast<std::size_t>(w) + 8, 0.0f), b_.assign(static_cast<std::size_t>(h), 0.0f);
       bool ok = true;

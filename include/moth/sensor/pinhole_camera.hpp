@@ -87,13 +87,10 @@ class PinholeCamera {
   /// The calibration this camera was built from.
   [[nodiscard]] const PinholeIntrinsics& intrinsics() const noexcept { return k_; }
 
-  /// True when the lens has no distortion (every coefficient zero): rays are then those of
-  /// `linear_pinhole()`.
-  [[nodiscard]] bool is_distortion_free() const noexcept { return k_.undistorted(); }
-  /// The camera's linear map (see `ReportsLinearPinhole`) when it is distortion-free, else
-  /// nullopt.
+  /// The camera's linear map (see `ReportsLinearPinhole`) when the lens has no distortion
+  /// (every coefficient zero), else nullopt.
   [[nodiscard]] std::optional<LinearPinhole> linear_pinhole() const noexcept {
-    if (!is_distortion_free()) return std::nullopt;
+    if (!k_.undistorted()) return std::nullopt;
     return LinearPinhole{k_.fx, k_.fy, k_.cx, k_.cy};
   }
 
