@@ -105,8 +105,11 @@ class PersonSizeClassifier {
       const Eigen::Vector2d d = p.head<2>().cast<double>() - mean;
       cov += d * d.transpose();
     }
-    // Principal axes of the footprint; for fewer than two distinct points any axes do.
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+    // Principal axes of the footprint; for fewer than two distinct points any axes do. The
+    // closed-form 2x2 solver: the iterative one costs seconds of compile time per translation
+    // unit and nothing in accuracy here.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
+    es.computeDirect(cov);
     const Eigen::Vector2d major = es.eigenvectors().col(1), minor = es.eigenvectors().col(0);
     double lo1 = std::numeric_limits<double>::infinity(), hi1 = -lo1, lo2 = lo1, hi2 = -lo1;
     for (const Eigen::Vector3f& p : o.points) {

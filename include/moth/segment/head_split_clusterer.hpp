@@ -94,7 +94,8 @@ inline std::vector<PointIndices> head_split(const std::vector<Eigen::Vector3f>& 
     const Eigen::Vector2d d = q.head<2>().cast<double>() - mean;
     cov += d * d.transpose();
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig;  // closed form (cheap to compile)
+  eig.computeDirect(cov);
   const Eigen::Vector2d axis = eig.eigenvectors().col(1);  // largest eigenvalue
   std::vector<double> s(n);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
