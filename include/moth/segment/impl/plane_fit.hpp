@@ -36,8 +36,11 @@ class PlaneAccumulator {
     Eigen::Matrix3d outer;
     outer << sxx_, sxy_, sxz_, sxy_, syy_, syz_, sxz_, syz_, szz_;
     const Eigen::Matrix3d cov = outer / n - mean * mean.transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-    if (es.info() != Eigen::Success) return std::nullopt;
+    // Eigen's closed form for 3x3: the plane's normal is the well-separated smallest eigenvalue's
+    // vector, which it computes accurately, and it is much cheaper to compile and run than the
+    // iterative solver. Non-finite moments give NaN eigenvalues, rejected by the test below.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(cov);
     // Collinear points: the two smallest eigenvalues vanish and the normal is arbitrary.
     if (!(es.eigenvalues()(1) > 1e-12 * std::max(1.0, es.eigenvalues()(2)))) return std::nullopt;
     Eigen::Vector3d normal = es.eigenvectors().col(0).normalized();
