@@ -26,7 +26,8 @@
 //
 // Usage: rgbd_lift DATA_DIR OUT_DIR [--detector rgbd|hog|yolo] [--model FILE.onnx]
 //            [--yolo-input 640] [--rate-hz 10] [--hog-upscale 1]
-//            [--gate-probability 0.999] [--max-distance 0.8]
+//            [--rgbd-min-score -1] [--gate-probability 0.999] [--max-distance 1.2]
+//            [--coast-seconds 0] [--lift-width 0.5]
 //            [--appearance [--appearance-weight 10] [--appearance-max 0.9]
 //             [--appearance-update last|mean|ema] [--hog-window 32]] [--annotation FILE] [--quiet]
 // Exit codes: 0 ok, 1 bad calibration, input or output, 2 missing data.
@@ -85,6 +86,10 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(0.5, 0.9999999))->capture_default_str();
   app.add_option("--max-distance", o.lift.max_distance, "distance gate, m")
       ->check(CLI::Range(0.05, 10.0))->capture_default_str();
+  app.add_option("--coast-seconds", o.lift.coast_seconds, "a missed confirmed track stays reported this long, s")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  app.add_option("--lift-width", o.lift.lift_width_fraction, "middle part of each box's width that is lifted")
+      ->check(CLI::Range(0.01, 1.0))->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   app.add_flag("--appearance", appearance, "HOG + Hellinger appearance of the colour image in the association");
   std::string pipeline, detector, boxes, model, update;
   double hog_upscale = 0.0, rgbd_min_score = NAN, gate = 0.0, max_distance = 0.0, appearance_weight = -1.0;
-  double appearance_max = 0.0;
+  double appearance_max = 0.0, coast_seconds = -1.0, lift_width = 0.0;
   int yolo_input = 0, hog_window = 0;
   app.add_option("--pipeline", pipeline, "voxel (default) or lift")->check(CLI::IsMember({"voxel", "lift"}));
   app.add_option("--detector", detector,
@@ -96,6 +96,10 @@ int main(int argc, char** argv) {
   app.add_option("--gate-probability", gate, "lift: chi-square gate of the position cost")
       ->check(CLI::Range(0.5, 0.9999999));
   app.add_option("--max-distance", max_distance, "lift: distance gate, m")->check(CLI::Range(0.05, 10.0));
+  app.add_option("--coast-seconds", coast_seconds, "lift: a missed confirmed track stays reported this long, s")
+      ->check(CLI::Range(0.0, 10.0));
+  app.add_option("--lift-width", lift_width, "lift: middle part of each box's width that is lifted, in (0, 1]")
+      ->check(CLI::Range(0.01, 1.0));
   app.add_option("--appearance-weight", appearance_weight, "weight of the Hellinger distance (chi-square units)")
       ->check(CLI::Range(0.0, 1000.0));
   app.add_option("--appearance-max", appearance_max, "Hellinger gate, in (0, 1]")->check(CLI::Range(0.01, 1.0));
@@ -146,6 +150,8 @@ int main(int argc, char** argv) {
   if (!std::isnan(rgbd_min_score)) o.lift.rgbd_min_score = rgbd_min_score;
   if (gate > 0.0) o.lift.gate_probability = gate;
   if (max_distance > 0.0) o.lift.max_distance = max_distance;
+  if (coast_seconds >= 0.0) o.lift.coast_seconds = coast_seconds;
+  if (lift_width > 0.0) o.lift.lift_width_fraction = lift_width;
   if (appearance_weight >= 0.0) o.appearance_weight = appearance_weight;
   if (appearance_max > 0.0) o.appearance_max = appearance_max;
   if (!update.empty()) {

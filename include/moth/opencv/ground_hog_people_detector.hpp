@@ -17,7 +17,9 @@
 /// INRIA training crops'), so the scored window is 4h/3 tall, 2h/3 wide, centred on the head's
 /// column, h/6 above the head, and scored at 3 × 3 offsets of one HOG cell (8 window pixels),
 /// the best margin counting. Boxes reported are the person's (head to foot, h/2 wide), in
-/// colour pixels, labelled `classes::kPerson`, scored by the SVM margin.
+/// colour pixels, labelled `classes::kPerson`, scored by the SVM margin. A candidate whose foot
+/// is below the image (cut off by the bottom edge) passes at a lower margin
+/// (`GroundHogPeopleParams::cut_margin`).
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -213,10 +215,21 @@ struct GroundHogPeopleParams {
   /// SVM margin a window needs, finite. 0 is the SVM's own decision boundary (OpenCV's
   /// `detectMultiScale` default hit threshold).
   double min_score = 0.0;
+  /// How much lower the margin of a candidate cut off by the image's bottom edge (its foot
+  /// below the image: a person near the camera) may be, ≥ 0, finite: `min_score − cut_margin`.
+  /// Its window's lower part is the replicated border row, not legs, which takes margin from a
+  /// real person; the candidate is still a person-height object standing on the floor near the
+  /// camera (the depth stage). 1: on rgbd-lab (camera 2.35 m up, 27° down) such candidates
+  /// were all people, their margins' median −0.9, while −2 still rejects three quarters of the
+  /// non-person candidates of the recording. 0: the same check for every candidate.
+  double cut_margin = 1.0;
 
   void validate() const {
     candidates.validate();
     if (!std::isfinite(min_score)) raise_invalid("GroundHogPeopleParams.min_score must be finite");
+    if (!(cut_margin >= 0.0 && std::isfinite(cut_margin))) {
+      raise_invalid("GroundHogPeopleParams.cut_margin = ", cut_margin, " must be finite and >= 0");
+    }
   }
 };
 
@@ -277,7 +290,9 @@ class GroundHogPeopleDetector {
           }
         }
       }
-      if (scores_[k] >= p_.min_score) out.push_back({*boxes_[k], classes::kPerson, scores_[k]});
+      const bool cut = boxes_[k]->max.y() >= static_cast<double>(img.rows);
+      const double threshold = cut ? p_.min_score - p_.cut_margin : p_.min_score;
+      if (scores_[k] >= threshold) out.push_back({*boxes_[k], classes::kPerson, scores_[k]});
     }
     return out;
   }

@@ -86,11 +86,34 @@ struct RgbdLiftOptions {
   std::filesystem::path model;      ///< the ONNX file of `kYolo`
   int yolo_input = 640;             ///< the model's square input, px, in [32, 4096]
   double hog_upscale = 1.0;         ///< `kHog`: image magnification, in [1, 4] (2 finds 64 px people)
-  double rgbd_min_score = 0.0;      ///< `kRgbd`: SVM margin a window needs, finite
+  /// `kRgbd`: SVM margin a window needs, finite. −1, not the SVM's own boundary 0: each window
+  /// is one the depth already holds a person-height object standing on the floor in, at the
+  /// scale and place the depth gives (not one of the ~10⁴ windows of a sliding search), so the
+  /// prior odds of a person are far higher and the decision threshold lower. On rgbd-lab 0
+  /// passed 88 of the 258 candidates on people; −1 passes 177 of them and 7 of 1688 others
+  /// (both halves of the recording chose −1 among 0, −0.5, −0.75, −1, −1.25 with no false
+  /// track); PCL's five_people.pcd's two non-person candidates score −1.7 and −2.1.
+  double rgbd_min_score = -1.0;
   /// Boxes scoring below this are not lifted (the detector's own scale); −∞: all.
   double min_score = -std::numeric_limits<double>::infinity();
   double gate_probability = 0.999;  ///< χ² gate of the position cost, in (0, 1) (library default)
-  double max_distance = 0.8;        ///< distance gate, m, > 0 (library default)
+  /// Distance gate, m, > 0. 1.2, not the library's 0.8: the lift's detector misses a person in
+  /// about a third of the frames they are in view, so a track often waits two or three frames
+  /// for its next detection, and a walking person (rgbd-lab: about 0.2 m a frame at the assumed
+  /// 10 Hz) plus the lift's 0.1 m error is then past 0.8 m (both halves of rgbd-lab chose 1.2
+  /// among 0.8, 1.0, 1.2, 1.5).
+  double max_distance = 1.2;
+  /// A confirmed track missed by the detector stays reported this long, s, in [0, 10], at its
+  /// filter's predicted position (0: only frames with a detection).
+  double coast_seconds = 0.0;
+  /// The part of each colour box's width, about its centre, mapped into the depth image and
+  /// lifted, in (0, 1]. 0.5: the RGB-D and HOG detectors' boxes are half the person's height
+  /// wide (the HOG window's 1 : 2), a standing adult's shoulders about a quarter of the height
+  /// (biacromial breadth ≈ 0.23 × stature in anthropometric surveys), so the middle half is the
+  /// body and the outer quarters mostly the floor and wall beside it, which MAD's band keeps
+  /// once they are near half the box (the median then lands on them). A tight YOLO box's
+  /// middle half is the body too.
+  double lift_width_fraction = 0.5;
   /// With `appearance`: the track descriptor's update (EMA with α = 0.5 by default) and the
   /// HOG window width, px (32 or 64, height twice that).
   RgbdAppearanceUpdate appearance_update = RgbdAppearanceUpdate::kEma;

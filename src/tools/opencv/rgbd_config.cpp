@@ -73,6 +73,10 @@ void RgbdToolOptions::validate() const {
     raise_invalid("RgbdToolOptions.lift.gate_probability = ", lift.gate_probability, " must be in (0, 1)");
   }
   require_in_range("RgbdToolOptions.lift.max_distance", lift.max_distance, 1e-3, 100.0);
+  require_in_range("RgbdToolOptions.lift.coast_seconds", lift.coast_seconds, 0.0, 10.0);
+  if (!(lift.lift_width_fraction > 0.0 && lift.lift_width_fraction <= 1.0)) {
+    raise_invalid("RgbdToolOptions.lift.lift_width_fraction = ", lift.lift_width_fraction, " must be in (0, 1]");
+  }
   if (lift.hog_window != 32 && lift.hog_window != 64) {
     raise_invalid("RgbdToolOptions.lift.hog_window = ", lift.hog_window, " must be 32 or 64");
   }
@@ -153,14 +157,21 @@ std::string rgbd_config_toml(const RgbdToolOptions& o) {
     << "yolo_input = " << o.lift.yolo_input << "\n"
     << "# hog: image magnification in [1, 4] (2 finds people 64 px tall).\n"
     << "hog_upscale = " << num(o.lift.hog_upscale) << "\n"
-    << "# rgbd: SVM margin a window needs (0 = the SVM's decision boundary).\n"
+    << "# rgbd: SVM margin a window needs (0 = the SVM's decision boundary; -1: each window is one\n"
+       "# the depth holds a person-height object in, so the prior of a person is high).\n"
     << "rgbd_min_score = " << num(o.lift.rgbd_min_score) << "\n"
     << "# Boxes scoring below this are not lifted (the detector's scale); -inf = all.\n"
     << "min_score = " << num(o.lift.min_score) << "\n"
-    << "# Tracker gates (library defaults): chi-square gate probability of the position cost, and\n"
-       "# distance, m.\n"
+    << "# Tracker gates: chi-square gate probability of the position cost (library default), and\n"
+       "# distance, m (1.2: a track often waits 2-3 frames for its next detection).\n"
     << "gate_probability = " << num(o.lift.gate_probability) << "\n"
     << "max_distance = " << num(o.lift.max_distance) << "\n"
+    << "# A confirmed track the detector misses stays reported this long, s, at its predicted\n"
+       "# position (0: only frames with a detection).\n"
+    << "coast_seconds = " << num(o.lift.coast_seconds) << "\n"
+    << "# The middle part of each colour box's width that is lifted, in (0, 1]: 0.5, a person's\n"
+       "# shoulders are about a quarter of their height, the boxes half of it.\n"
+    << "lift_width_fraction = " << num(o.lift.lift_width_fraction) << "\n"
     << "# With [pipeline] appearance = true: the track descriptor's update (\"last\", \"mean\" or\n"
        "# \"ema\", alpha 0.5) and the HOG window width, px (32 or 64; height twice that).\n"
     << "appearance_update = " << quoted(std::string(update_name(o.lift.appearance_update))) << "\n"
@@ -252,6 +263,8 @@ RgbdToolOptions apply_rgbd_config(RgbdToolOptions o, std::string_view text, cons
   a.number("lift", "min_score", o.lift.min_score);
   a.number("lift", "gate_probability", o.lift.gate_probability);
   a.number("lift", "max_distance", o.lift.max_distance);
+  a.number("lift", "coast_seconds", o.lift.coast_seconds);
+  a.number("lift", "lift_width_fraction", o.lift.lift_width_fraction);
   std::string update(update_name(o.lift.appearance_update));
   a.string("lift", "appearance_update", update);
   if (update == "last") {

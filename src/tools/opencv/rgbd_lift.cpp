@@ -50,13 +50,19 @@ struct RgbdImages {
 /// camera (p_depth = T_color_depth⁻¹ p_colour) and projected; the depth box is their bounding box.
 class ColourToDepth {
  public:
-  ColourToDepth(const io::RgbdCalibration& c, const Rigid3d& T_color_depth)
+  /// `width_fraction`: the part of the box's width, about its centre, that is mapped (and so
+  /// lifted), in (0, 1].
+  ColourToDepth(const io::RgbdCalibration& c, const Rigid3d& T_color_depth, double width_fraction = 1.0)
       : depth_K_(intrinsic_matrix(c.depth)), color_K_(intrinsic_matrix(c.color)), Kc_inv_(color_K_.inverse()),
-        T_color_depth_(T_color_depth), T_depth_color_(T_color_depth.inverse()), unit_(c.depth_unit_m) {}
+        T_color_depth_(T_color_depth), T_depth_color_(T_color_depth.inverse()), unit_(c.depth_unit_m),
+        width_fraction_(width_fraction) {}
 
   [[nodiscard]] Box2 map(const Box2& colour_box, const cv::Mat& depth) const {
-    Box2 box = map_at(colour_box, kNominalDepth);
-    if (const std::optional<double> z = torso_depth(box, depth)) box = map_at(colour_box, *z);
+    const double cx = 0.5 * (colour_box.min.x() + colour_box.max.x());
+    const double hw = 0.5 * width_fraction_ * (colour_box.max.x() - colour_box.min.x());
+    const Box2 body = Box2::from_corners(cx - hw, colour_box.min.y(), cx + hw, colour_box.max.y());
+    Box2 box = map_at(body, kNominalDepth);
+    if (const std::optional<double> z = torso_depth(box, depth)) box = map_at(body, *z);
     return box;
   }
 
@@ -106,6 +112,7 @@ class ColourToDepth {
   Eigen::Matrix3d depth_K_, color_K_, Kc_inv_;
   Rigid3d T_color_depth_, T_depth_color_;
   double unit_ = 0.001;
+  double width_fraction_ = 1.0;
 };
 
 /// The colour detector chosen at run time (`RgbdLiftDetector`): colour-image boxes.
@@ -282,6 +289,14 @@ RgbdToolReport track(Pipeline pipeline, FrameReader& frames, const RgbdToolOptio
   const double max_depth_units = o.max_depth / rec.calibration.depth_unit_m;
   std::map<TrackId, RgbdTrackSummary> summaries;
   std::map<TrackId, Eigen::Vector2d> starts;
+  const Eigen::Matrix3d& K = pipeline.detector().mapper().depth_K();
+  const auto in_view = [&](const Eigen::Vector3d& p) {
+    if (!(p.z() > o.min_depth)) return false;
+    const Eigen::Vector3d q = K * (p / p.z());
+    return q.x() >= 0.0 && q.y() >= 0.0 && q.x() < rec.calibration.depth.width && q.y() < rec.calibration.depth.height;
+  };
+  // Coasting frames a track stays reported: the coast time at the frame rate (rounded down).
+  const int coast_misses = static_cast<int>(std::floor(o.lift.coast_seconds * frames.rate() + 1e-9));
 
   for (std::int64_t k = 0; k < frames.limit(); ++k) {
     const std::optional<LoadedFrame> loaded = frames.read(k);
@@ -315,15 +330,23 @@ RgbdToolReport track(Pipeline pipeline, FrameReader& frames, const RgbdToolOptio
     std::string world_rows, sensor_rows, mot_rows;
     int confirmed = 0;
     for (const auto& trk : out.tracks) {
-      if (trk.status != TrackStatus::kConfirmed || trk.detection_index < 0) continue;
-      const auto di = static_cast<std::size_t>(trk.detection_index);
-      const LiftResult& lift = out.lifts[di];
-      const Eigen::Vector3d p_world = loaded->T_world_camera * lift.position;
+      // A confirmed track hit this frame is reported at its lift; one coasting for at most
+      // `coast_misses` frames at its filter's predicted position (no box, no MOT row).
+      const bool hit = trk.status == TrackStatus::kConfirmed && trk.detection_index >= 0;
+      const bool coast = trk.status == TrackStatus::kCoasting && trk.misses <= coast_misses;
+      if (!hit && !coast) continue;
+      const auto di = static_cast<std::size_t>(std::max(0, trk.detection_index));
+      const Eigen::Vector3d p_world = hit ? Eigen::Vector3d(loaded->T_world_camera * out.lifts[di].position)
+                                          : Eigen::Vector3d(trk.state.template head<3>());
+      const Eigen::Vector3d p_sensor = hit ? out.lifts[di].position : Eigen::Vector3d(loaded->T_world_camera.inverse() * p_world);
+      // A coasting track is reported only while its predicted position is in the depth
+      // camera's view (a person walking out of the image is gone, not missed).
+      if (!hit && !in_view(p_sensor)) continue;
       const std::string_view label = io::class_name(trk.label);
       world_rows += track_csv_row(index, loaded->csv_time, trk.id, label, p_world);
-      sensor_rows += track_csv_row(index, loaded->csv_time, trk.id, label, lift.position);
+      sensor_rows += track_csv_row(index, loaded->csv_time, trk.id, label, p_sensor);
       ++report.csv_rows, ++confirmed;
-      const int b = detection_box[di];
+      const int b = hit ? detection_box[di] : -1;
       if (b >= 0 && static_cast<std::size_t>(b) < colour_boxes.size()) {
         const Detection2D& box = colour_boxes[static_cast<std::size_t>(b)];
         mot_rows += mot_csv_row(index, trk.id, box.box, box.score);
@@ -342,12 +365,12 @@ RgbdToolReport track(Pipeline pipeline, FrameReader& frames, const RgbdToolOptio
       pictures.bev.tracks[trk.id].push_back({loaded->t, p_world.head<2>()});
       if (!img.empty()) {
         const cv::Scalar colour = draw::track_colour(trk.id);
-        if (!loaded->colour.empty()) draw_box3(img, lift.box, pipeline.detector().mapper(), colour);
+        if (hit && !loaded->colour.empty()) draw_box3(img, out.lifts[di].box, pipeline.detector().mapper(), colour);
         if (b >= 0 && static_cast<std::size_t>(b) < colour_boxes.size()) {
           const cv::Rect r = to_rect(colour_boxes[static_cast<std::size_t>(b)].box);
           cv::rectangle(img, r, colour, 2);
           char text[64];
-          std::snprintf(text, sizeof text, "#%lld z=%.2f", static_cast<long long>(trk.id), lift.position.z());
+          std::snprintf(text, sizeof text, "#%lld z=%.2f", static_cast<long long>(trk.id), p_sensor.z());
           cv::putText(img, text, cv::Point(r.x + 2, std::max(34, r.y - 4)), cv::FONT_HERSHEY_SIMPLEX, 0.5, colour, 1,
                       cv::LINE_AA);
         }
@@ -390,7 +413,7 @@ RgbdToolReport run_rgbd_lift(const RgbdToolOptions& o, const std::function<void(
   report.pipeline = RgbdPipeline::kLift;
   FrameReader frames(o, report);
   const io::RgbdCalibration& calib = frames.recording().calibration;
-  const ColourToDepth mapper(calib, colour_from_depth(o, calib));
+  const ColourToDepth mapper(calib, colour_from_depth(o, calib), o.lift.lift_width_fraction);
   const PinholeCamera depth_camera(calib.depth);
   BoxLiftParams lift_params;
   lift_params.tracked_labels = {classes::kPerson};
@@ -398,6 +421,7 @@ RgbdToolReport run_rgbd_lift(const RgbdToolOptions& o, const std::function<void(
   ConstantVelocityTrackerParams tracker;  // make_box_lift_tracker()'s, the gates from the options
   tracker.gate_probability = o.lift.gate_probability;
   tracker.max_distance = o.lift.max_distance;
+  tracker.lifecycle.report_coasting = o.lift.coast_seconds > 0.0;
   if (!o.appearance) {
     return track(BoxLiftPipeline<PinholeCamera, ColourBoxesInDepth>(
                      depth_camera, ColourBoxesInDepth(ColourDetector(o.lift, mapper), mapper, std::nullopt),
