@@ -27,7 +27,7 @@
 // Usage: rgbd_lift DATA_DIR OUT_DIR [--detector rgbd|hog|yolo] [--model FILE.onnx]
 //            [--yolo-input 640] [--rate-hz 10] [--hog-upscale 1]
 //            [--rgbd-min-score -1] [--gate-probability 0.999] [--max-distance 1.2]
-//            [--coast-seconds 0] [--lift-width 0.5]
+//            [--coast-seconds 0] [--lift-width 0.5] [--near-surface]
 //            [--appearance [--appearance-weight 10] [--appearance-max 0.9]
 //             [--appearance-update last|mean|ema] [--hog-window 32]] [--annotation FILE] [--quiet]
 // Exit codes: 0 ok, 1 bad calibration, input or output, 2 missing data.
@@ -88,6 +88,7 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(0.05, 10.0))->capture_default_str();
   app.add_option("--coast-seconds", o.lift.coast_seconds, "a missed confirmed track stays reported this long, s")
       ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  app.add_flag("--near-surface", o.lift.near_surface, "drop each box's depths beyond its near surface first");
   app.add_option("--lift-width", o.lift.lift_width_fraction, "middle part of each box's width that is lifted")
       ->check(CLI::Range(0.01, 1.0))->capture_default_str();
   try {

@@ -98,6 +98,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-distance", max_distance, "lift: distance gate, m")->check(CLI::Range(0.05, 10.0));
   app.add_option("--coast-seconds", coast_seconds, "lift: a missed confirmed track stays reported this long, s")
       ->check(CLI::Range(0.0, 10.0));
+  bool near_surface = false;
+  app.add_flag("--near-surface", near_surface, "lift: drop each box's depths beyond its near surface first");
   app.add_option("--lift-width", lift_width, "lift: middle part of each box's width that is lifted, in (0, 1]")
       ->check(CLI::Range(0.01, 1.0));
   app.add_option("--appearance-weight", appearance_weight, "weight of the Hellinger distance (chi-square units)")
@@ -152,6 +154,7 @@ int main(int argc, char** argv) {
   if (max_distance > 0.0) o.lift.max_distance = max_distance;
   if (coast_seconds >= 0.0) o.lift.coast_seconds = coast_seconds;
   if (lift_width > 0.0) o.lift.lift_width_fraction = lift_width;
+  if (near_surface) o.lift.near_surface = true;
   if (appearance_weight >= 0.0) o.appearance_weight = appearance_weight;
   if (appearance_max > 0.0) o.appearance_max = appearance_max;
   if (!update.empty()) {

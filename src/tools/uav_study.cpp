@@ -206,35 +206,9 @@ class FloorCut {
     return out_;
   }
 
-  // The near-surface cut (UavStudyOptions::mad_near_surface), after `apply` and on its image:
-  // within each box, the pixels beyond the near surface's limit (moth/sensor/near_surface.hpp,
-  // eq. 2's `n`) are cleared, so that eqs. 1-2 see the object without the wall behind it.
-  // Boxes are cut one after the other; a pixel in two boxes is cleared if either cuts it.
-  void cut_far_surfaces(const std::vector<Detection2D>& boxes, double fb, double n) {
-    for (const Detection2D& b : boxes) {
-      const PixelRect r = clip_box(b.box, out_.width(), out_.height());
-      if (r.empty()) continue;
-      depths_.clear();
-      for (int v = r.v0; v <= r.v1; ++v) {
-        for (int u = r.u0; u <= r.u1; ++u) {
-          if (out_(u, v) > 0.0f) depths_.push_back(fb / out_(u, v));
-        }
-      }
-      const std::optional<double> limit = near_surface_limit(depths_, n);
-      if (!limit) continue;
-      const double d_min = fb / *limit;  // beyond the limit in depth = below it in disparity
-      for (int v = r.v0; v <= r.v1; ++v) {
-        for (int u = r.u0; u <= r.u1; ++u) {
-          if (out_(u, v) > 0.0f && out_(u, v) < d_min) out_(u, v) = 0.0f;
-        }
-      }
-    }
-  }
-
  private:
   Image<float> out_;
   std::vector<PixelRect> written_;
-  std::vector<double> depths_;
 };
 
 double best_iou(const std::vector<Box3>& boxes, const Box3& truth) {
@@ -253,6 +227,9 @@ std::vector<UavIouRow> run_experiment_1(const UavStudyOptions& o, const sim::Ste
   const EuclideanClusterer clusterer(o.cluster);
   UDisparityLifter u_alone(o.u_disparity), u_box(o.u_disparity);
   MadLifter mad(o.mad);
+  MadLifterParams np = o.mad;  // the floor-cut row's lifter: with the near-surface cut
+  np.near_surface = o.mad_near_surface;
+  MadLifter near_mad(np);
   MadLifterParams vp = o.mad;
   vp.n = o.variant_n > 0.0 ? o.variant_n : o.mad.n;
   MadLifter variant(vp);
@@ -330,10 +307,9 @@ std::vector<UavIouRow> run_experiment_1(const UavStudyOptions& o, const sim::Ste
 
       if (o.mad_floor_cut) {
         t0 = Clock::now();
-        if (o.mad_near_surface) floor_cut.cut_far_surfaces(people, fb, o.mad.n);
         found.clear();
         for (const auto& b : people) {
-          if (auto lift = mad.lift(b.box, cut_range, camera)) found.push_back(world_box(lift->points, T));
+          if (auto lift = near_mad.lift(b.box, cut_range, camera)) found.push_back(world_box(lift->points, T));
         }
         if (o.mad_ground_contact) reach_floor(found, o.ground_contact_reach());
         acc[4].add(best_iou(found, truth), cut_ms + ms_since(t0));
@@ -407,8 +383,10 @@ std::vector<UavRmseRow> run_tracking(const UavStudyOptions& o, const sim::Stereo
     std::vector<Detection2D> boxes;
     BoxLiftPipeline<PinholeCamera, GivenBoxes, MadLifter> mad_pipe(
         camera, GivenBoxes{&boxes}, MadLifter(o.mad), make_box_lift_tracker(o.tracker), bp);
+    MadLifterParams np = o.mad;  // the floor-cut pipeline's lifter: with the near-surface cut
+    np.near_surface = o.mad_near_surface;
     BoxLiftPipeline<PinholeCamera, GivenBoxes, MadLifter> cut_pipe(
-        camera, GivenBoxes{&boxes}, MadLifter(o.mad), make_box_lift_tracker(o.tracker), bp);
+        camera, GivenBoxes{&boxes}, MadLifter(np), make_box_lift_tracker(o.tracker), bp);
     BoxLiftPipeline<PinholeCamera, GivenBoxes, UDisparityLifter> u_pipe(
         camera, GivenBoxes{&boxes}, UDisparityLifter(o.u_disparity), make_box_lift_tracker(o.tracker), bp);
     BoxLiftPipeline<PinholeCamera, GivenBoxes, MadLifter> var_pipe(
@@ -439,7 +417,6 @@ std::vector<UavRmseRow> run_tracking(const UavStudyOptions& o, const sim::Stereo
         score_tracks(var_pipe, scene, t, label, o.rmse_gate, vs);
       }
       if (o.mad_floor_cut) {
-        if (o.mad_near_surface) floor_cut.cut_far_surfaces(boxes, fb, o.mad.n);
         (void)cut_pipe.step(0, cut_range, T, t);
         score_tracks(cut_pipe, scene, t, label, o.rmse_gate, cs);
       }

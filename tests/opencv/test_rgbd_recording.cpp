@@ -517,6 +517,9 @@ TEST(RgbdConfig, PrintedConfigReadsBackToTheSameOptions) {
   o.lift.min_score = 0.25;
   o.lift.appearance_update = moth::RgbdAppearanceUpdate::kMean;
   o.lift.hog_window = 64;
+  o.lift.coast_seconds = 0.3;
+  o.lift.lift_width_fraction = 0.75;
+  o.lift.near_surface = true;
   const std::string text = moth::rgbd_config_toml(o);
   const RgbdToolOptions back = moth::apply_rgbd_config(RgbdToolOptions{}, text, "printed");
   EXPECT_EQ(moth::rgbd_config_toml(back), text);
@@ -532,6 +535,9 @@ TEST(RgbdConfig, PrintedConfigReadsBackToTheSameOptions) {
   EXPECT_EQ(back.lift.min_score, 0.25);
   EXPECT_EQ(back.lift.appearance_update, moth::RgbdAppearanceUpdate::kMean);
   EXPECT_EQ(back.lift.hog_window, 64);
+  EXPECT_EQ(back.lift.coast_seconds, 0.3);
+  EXPECT_EQ(back.lift.lift_width_fraction, 0.75);
+  EXPECT_TRUE(back.lift.near_surface);
   // The defaults' config reads back to the defaults.
   EXPECT_EQ(moth::rgbd_config_toml(moth::apply_rgbd_config({}, moth::rgbd_config_toml(), "d")), moth::rgbd_config_toml());
 }
@@ -560,6 +566,8 @@ TEST(RgbdConfig, BadConfigsNameTheProblem) {
             std::string::npos);
   EXPECT_NE(message("[lift]\nhog_window = 48\n").find("hog_window"), std::string::npos);
   EXPECT_NE(message("[lift]\ngate_probability = 1.0\n").find("gate_probability"), std::string::npos);
+  EXPECT_NE(message("[lift]\nlift_width_fraction = 0.0\n").find("lift_width_fraction"), std::string::npos);
+  EXPECT_NE(message("[lift]\ncoast_seconds = -1.0\n").find("coast_seconds"), std::string::npos);
 }
 
 TEST(RgbdTool, RealRgbdLab) {

@@ -55,6 +55,40 @@ TEST(GroundHogPeopleDetector, FindsTheFivePeopleOfPclsTestFrameAndNoFalseOne) {
   // The depth stage alone proposes more (far background objects of person height); the HOG
   // check is what rejects them.
   EXPECT_GT(cand.candidates.size(), people.size());
+
+  // moth-rgbd's lift threshold (RgbdLiftOptions::rgbd_min_score = -1): the same five.
+  moth::GroundHogPeopleParams lift_params;
+  lift_params.min_score = -1.0;
+  moth::GroundHogPeopleDetector lift_detector(lift_params);
+  EXPECT_EQ(lift_detector.detect(in).size(), 5u);
+
+  // cut_margin: with only the image's upper 300 rows every person's foot is below the image;
+  // those candidates pass at min_score - cut_margin, the others at min_score.
+  const cv::Mat top = bgr.rowRange(0, 300).clone();
+  const moth::RgbdPeopleInput cut_in{&top, &cloud, in.to_colour};
+  for (const double margin : {0.0, 1.0, 1e6}) {
+    moth::GroundHogPeopleParams cp;
+    cp.cut_margin = margin;
+    moth::GroundHogPeopleDetector cut_detector(cp);
+    const std::size_t found = cut_detector.detect(cut_in).size();
+    std::size_t expected = 0, cut = 0;
+    const auto& cs = cut_detector.last_candidates().candidates;
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+      const auto b = moth::GroundPeopleCandidates::image_box(cs[k], in.to_colour);
+      if (!b) continue;
+      const bool is_cut = b->max.y() >= 300.0;
+      cut += is_cut ? 1 : 0;
+      expected += cut_detector.last_scores()[k] >= (is_cut ? -margin : 0.0) ? 1 : 0;
+    }
+    EXPECT_GE(cut, 5u);
+    EXPECT_EQ(found, expected) << "cut_margin " << margin;
+    if (margin == 1e6) {
+      EXPECT_GE(found, 5u);  // the five people, cut at the waist
+    }
+  }
+  moth::GroundHogPeopleParams bad;
+  bad.cut_margin = -1.0;
+  EXPECT_THROW(moth::GroundHogPeopleDetector{bad}, moth::InvalidArgument);
 }
 
 // The detector's area downscale (rows first, border by clamping) against what it replaces:

@@ -582,3 +582,41 @@ TEST(NearSurface, SplitsOffTheWallBehindAndLeavesASingleSurfaceAlone) {
                moth::InvalidArgument);
   EXPECT_THROW((void)moth::near_surface_limit(depths, 15.0, 1), moth::InvalidArgument);
 }
+
+// MadLifterParams::near_surface: a person filling half of the box, the wall behind the other
+// half. Eq. 2's band then spans both (the MAD is the gap) and the 3D box reaches the wall; with
+// the option the wall's pixels are dropped first and only the person is kept. A box holding
+// one surface lifts the same with and without it.
+TEST(MadLifter, NearSurfaceOptionDropsTheWallBehindAHalfFilledBox) {
+  const PinholeCamera cam = camera();
+  Image<float> depth(64, 48, 0.0f);
+  const Box2 box = Box2::from_corners(20, 4, 43, 43);  // 24 x 40 pixels
+  for (int v = 4; v <= 43; ++v) {
+    for (int u = 20; u <= 43; ++u) {
+      // Columns 20–31 (half the box): the person at 2 m, a 0.2 m ramp; the rest the wall.
+      depth(u, v) = u <= 31 ? 2.0f + 0.02f * float(u - 20) + 0.001f * float(v % 3) : 6.0f + 0.001f * float(v % 7);
+    }
+  }
+  const DepthOrDisparity range = DepthOrDisparity::depth(depth.view());
+  MadLifter plain;
+  const auto all = plain.lift(box, range, cam);
+  ASSERT_TRUE(all);
+  EXPECT_GT(all->box.size.z(), 3.0);  // the band kept the wall
+  MadLifterParams p;
+  p.near_surface = true;
+  MadLifter near(p);
+  const auto person = near.lift(box, range, cam);
+  ASSERT_TRUE(person);
+  EXPECT_EQ(person->pixels_valid, 24 * 40);  // every valid pixel of the box, the wall's too
+  EXPECT_EQ(person->pixels_used, 12 * 40);
+  EXPECT_LT(person->box.size.z(), 0.25);
+  EXPECT_NEAR(person->position.z(), 2.1, 0.05);
+  for (const Eigen::Vector3f& q : person->points) EXPECT_LT(q.z(), 2.3f);
+
+  // One surface (the person's columns only): the same lift with and without the option.
+  const Box2 inner = Box2::from_corners(20, 4, 31, 43);
+  const auto a = plain.lift(inner, range, cam), b = near.lift(inner, range, cam);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->pixels, b->pixels);
+  EXPECT_EQ(a->position, b->position);
+}

@@ -17,7 +17,9 @@
 /// Medians of an even count are the mean of the two middle values. With MAD = 0 (more than half
 /// of the depths equal) S holds only the depths equal to the median, as the equations say;
 /// `MadLifterParams::min_band` widens the band for quantised depth if wanted (0 by default:
-/// exactly the study's rule).
+/// exactly the study's rule). `MadLifterParams::near_surface` (off by default) first drops the
+/// depths beyond the box's near surface (moth/sensor/near_surface.hpp), for objects that fill
+/// only about half of their box.
 ///
 /// A kept pixel's point is (ray_x · s, ray_y · s, z) with s = z / ray_z for the camera's ray
 /// through it, so its z is the depth itself. For a camera that reports a distortion-free
@@ -49,6 +51,7 @@
 #include "moth/core/simd.hpp"
 #include "moth/sensor/camera_model.hpp"
 #include "moth/sensor/lifter.hpp"
+#include "moth/sensor/near_surface.hpp"
 
 namespace moth {
 
@@ -194,6 +197,11 @@ struct MadLifterParams {
   /// Every k-th column and row of the box is read, in [1, 64]; 1 = every pixel (the study).
   int pixel_stride = 1;
   bool keep_pixels = true;  ///< Fill `LiftResult::pixels` and `points`.
+  /// Before eqs. 1–2, drop the box's depths beyond its near surface (`near_surface_limit`,
+  /// moth/sensor/near_surface.hpp, with this `n`): the floor or wall behind an object that
+  /// fills only about half of its box (a walking person), which eq. 2's band keeps otherwise.
+  /// Off by default: the study's lift.
+  bool near_surface = false;
 
   /// Throws `InvalidArgument` naming the first field out of range.
   void validate() const {
@@ -261,10 +269,24 @@ class MadLifter {
         }
       }
     });
-    const std::size_t n = detail::bracket(dense_.data(), area, false, 0.0f,
-                                          std::numeric_limits<float>::denorm_min(),
-                                          std::numeric_limits<float>::max(), depth_.data())
-                              .second;
+    std::size_t n = detail::bracket(dense_.data(), area, false, 0.0f,
+                                    std::numeric_limits<float>::denorm_min(),
+                                    std::numeric_limits<float>::max(), depth_.data())
+                        .second;
+    const std::size_t valid = n;  // before the near-surface cut: `pixels_valid`
+    if (p_.near_surface && n > 1) {
+      // The surface behind: its pixels become invalid (in the decoded rows pass 2 reads, and
+      // in the packed depths).
+      near_.assign(depth_.begin(), depth_.begin() + static_cast<std::ptrdiff_t>(n));
+      if (const std::optional<double> limit = near_surface_limit(near_, p_.n)) {
+        for (std::size_t i = 0; i < area; ++i) {
+          if (static_cast<double>(dense_[i]) > *limit) dense_[i] = 0.0f;
+        }
+        n = detail::bracket(dense_.data(), area, false, 0.0f, std::numeric_limits<float>::denorm_min(),
+                            std::numeric_limits<float>::max(), depth_.data())
+                .second;
+      }
+    }
     // Their range, in lanes (a single min/max chain would bound the loop by its latency).
     float lo = std::numeric_limits<float>::infinity(), hi = 0.0f;
     {
@@ -279,7 +301,7 @@ class MadLifter {
       for (; i < n; ++i) l[0] = std::min(l[0], d[i]), h[0] = std::max(h[0], d[i]);
       lo = *std::min_element(l, l + kL), hi = *std::max_element(h, h + kL);
     }
-    out.pixels_valid = static_cast<int>(n);
+    out.pixels_valid = static_cast<int>(valid);
     if (n == 0) return empty();
 
     // Eq. 1: the median, then the median of the absolute deviations, whose range follows from
@@ -389,6 +411,7 @@ class MadLifter {
   // Scratch, grown to the largest box seen: the box's decoded depths in row order, the valid
   // ones packed, the kept points (x, y, z).
   std::vector<float> dense_, depth_, x_, y_, z_;
+  std::vector<double> near_;  // the valid depths for `near_surface_limit`
   std::vector<std::int32_t> row_u_;  // one row's kept columns and their depths (row_z_)
   std::vector<float> row_z_;
   // The closed-form rays (see `linear_rays`): a_u per column (+ 8 slack), b_v per row, a box's

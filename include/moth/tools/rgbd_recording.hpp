@@ -114,6 +114,9 @@ struct RgbdLiftOptions {
   /// once they are near half the box (the median then lands on them). A tight YOLO box's
   /// middle half is the body too.
   double lift_width_fraction = 0.5;
+  /// Drop each box's depths beyond its near surface before the MAD lift
+  /// (`MadLifterParams::near_surface`).
+  bool near_surface = false;
   /// With `appearance`: the track descriptor's update (EMA with α = 0.5 by default) and the
   /// HOG window width, px (32 or 64, height twice that).
   RgbdAppearanceUpdate appearance_update = RgbdAppearanceUpdate::kEma;

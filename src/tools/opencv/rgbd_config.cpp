@@ -172,6 +172,8 @@ std::string rgbd_config_toml(const RgbdToolOptions& o) {
     << "# The middle part of each colour box's width that is lifted, in (0, 1]: 0.5, a person's\n"
        "# shoulders are about a quarter of their height, the boxes half of it.\n"
     << "lift_width_fraction = " << num(o.lift.lift_width_fraction) << "\n"
+    << "# Drop each box's depths beyond its near surface before the MAD lift (Otsu split).\n"
+    << "near_surface = " << (o.lift.near_surface ? "true" : "false") << "\n"
     << "# With [pipeline] appearance = true: the track descriptor's update (\"last\", \"mean\" or\n"
        "# \"ema\", alpha 0.5) and the HOG window width, px (32 or 64; height twice that).\n"
     << "appearance_update = " << quoted(std::string(update_name(o.lift.appearance_update))) << "\n"
@@ -265,6 +267,7 @@ RgbdToolOptions apply_rgbd_config(RgbdToolOptions o, std::string_view text, cons
   a.number("lift", "max_distance", o.lift.max_distance);
   a.number("lift", "coast_seconds", o.lift.coast_seconds);
   a.number("lift", "lift_width_fraction", o.lift.lift_width_fraction);
+  a.boolean("lift", "near_surface", o.lift.near_surface);
   std::string update(update_name(o.lift.appearance_update));
   a.string("lift", "appearance_update", update);
   if (update == "last") {

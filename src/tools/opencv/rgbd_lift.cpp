@@ -422,10 +422,12 @@ RgbdToolReport run_rgbd_lift(const RgbdToolOptions& o, const std::function<void(
   tracker.gate_probability = o.lift.gate_probability;
   tracker.max_distance = o.lift.max_distance;
   tracker.lifecycle.report_coasting = o.lift.coast_seconds > 0.0;
+  MadLifterParams mad;
+  mad.near_surface = o.lift.near_surface;
   if (!o.appearance) {
     return track(BoxLiftPipeline<PinholeCamera, ColourBoxesInDepth>(
                      depth_camera, ColourBoxesInDepth(ColourDetector(o.lift, mapper), mapper, std::nullopt),
-                     MadLifter(), make_box_lift_tracker(tracker), lift_params),
+                     MadLifter(mad), make_box_lift_tracker(tracker), lift_params),
                  frames, o, report, progress);
   }
   HogAppearanceParams hog;
@@ -433,7 +435,7 @@ RgbdToolReport run_rgbd_lift(const RgbdToolOptions& o, const std::function<void(
   hog.window_height = 2 * o.lift.hog_window;
   return track(BoxLiftPipeline<PinholeCamera, ColourBoxesInDepth, MadLifter, AppearanceTracker>(
                    depth_camera, ColourBoxesInDepth(ColourDetector(o.lift, mapper), mapper, HogAppearance(hog)),
-                   MadLifter(), make_appearance_tracker(o, tracker), lift_params),
+                   MadLifter(mad), make_appearance_tracker(o, tracker), lift_params),
                frames, o, report, progress);
 }
 
