@@ -100,8 +100,8 @@ struct RgbdLiftOptions {
   /// Distance gate, m, > 0. 1.2, not the library's 0.8: the lift's detector misses a person in
   /// about a third of the frames they are in view, so a track often waits two or three frames
   /// for its next detection, and a walking person (rgbd-lab: about 0.2 m a frame at the assumed
-  /// 10 Hz) plus the lift's 0.1 m error is then past 0.8 m (both halves of rgbd-lab chose 1.2
-  /// among 0.8, 1.0, 1.2, 1.5).
+  /// 10 Hz) plus the lift's 0.1 m error is then past 0.8 m (of 0.8, 1.0, 1.2 and 1.5 only 1.2
+  /// gave no false track on either half of rgbd-lab).
   double max_distance = 1.2;
   /// A confirmed track missed by the detector stays reported this long, s, in [0, 10], at its
   /// filter's predicted position (0: only frames with a detection).
