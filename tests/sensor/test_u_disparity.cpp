@@ -4,9 +4,11 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -253,6 +255,13 @@ std::vector<ReferenceSegment> reference_segments(const UDisparityLifter& lifter,
 
 void expect_matches(const moth::LiftResult& r, const ReferenceSegment& ref, bool with_pixels) {
   ASSERT_EQ(r.pixels_used, static_cast<int>(ref.pixels.size()));
+  // The spread: the shared SoA summary of the reference points in the same order, bit for bit.
+  std::vector<float> xs, ys, zs;
+  for (const Eigen::Vector3f& q : ref.points) xs.push_back(q.x()), ys.push_back(q.y()), zs.push_back(q.z());
+  moth::detail::OrderStatistics select;
+  moth::LiftResult summary;
+  moth::detail::summarise_soa(xs.data(), ys.data(), zs.data(), xs.size(), select, summary);
+  EXPECT_EQ(r.spread, summary.spread);
   if (with_pixels) {
     ASSERT_EQ(r.pixels, ref.pixels);
     ASSERT_EQ(r.points.size(), ref.points.size());
@@ -272,6 +281,19 @@ void expect_matches(const moth::LiftResult& r, const ReferenceSegment& ref, bool
     EXPECT_EQ(r.box.size[a], h[a] - l[a]) << "axis " << a;
   }
 }
+
+// A camera that offers only the `CameraModel` members (no `ray_row`): the ray-call path.
+struct RaysOnly {
+  const moth::PinholeCamera* cam;
+  [[nodiscard]] int width() const { return cam->width(); }
+  [[nodiscard]] int height() const { return cam->height(); }
+  [[nodiscard]] Eigen::Vector3f ray(int u, int v) const { return cam->ray(u, v); }
+  [[nodiscard]] std::optional<Eigen::Vector2f> project(const Eigen::Vector3f& p) const {
+    return cam->project(p);
+  }
+};
+static_assert(!moth::ExposesRayRows<RaysOnly>);
+static_assert(moth::ExposesRayRows<moth::PinholeCamera>);
 
 // The row-vectorised segment pass against the plain reference on random small scenes: random
 // blobs, noise and dropouts, floor removal on and off, several bin widths; pixels, points,
@@ -311,6 +333,14 @@ TEST(UDisparity, SegmentsMatchThePlainReferenceOnRandomScenes) {
         SCOPED_TRACE(testing::Message() << "trial " << trial << " segment " << k);
         expect_matches(got[k], want[k], keep);
       }
+      // A camera seen through `ray` only (no `ray_row`) takes the other pass-3 path.
+      UDisparityLifter by_ray(p);
+      const std::vector<moth::LiftResult>& other = by_ray.obstacles(range, RaysOnly{&cam});
+      ASSERT_EQ(other.size(), want.size()) << "trial " << trial;
+      for (std::size_t k = 0; k < other.size(); ++k) {
+        SCOPED_TRACE(testing::Message() << "trial " << trial << " segment " << k << ", rays only");
+        expect_matches(other[k], want[k], keep);
+      }
     }
     // YOLO & U-disparity of a random box: the box's biggest segment.
     const double u0 = 140.0 * uni(rng), v0 = 100.0 * uni(rng);
@@ -326,6 +356,50 @@ TEST(UDisparity, SegmentsMatchThePlainReferenceOnRandomScenes) {
       expect_matches(*lifted, want.front(), true);
     }
   }
+}
+
+// The row kernels' lanes against their plain loops, bit for bit, on random rows (every width
+// from 1 to 70, so every tail length; invalid, out-of-range and floor disparities; rays with
+// z ≤ 0 or NaN).
+TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
+#ifdef MOTH_SIMD_AVX2
+  if (!moth::simd_isa_available(moth::SimdIsa::kAvx2)) GTEST_SKIP() << "no AVX2 on this processor";
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  const std::uint16_t skip = 40;
+  for (std::size_t n = 1; n <= 70; ++n) {
+    std::vector<float> d(n), xyz(3 * n);
+    std::vector<std::int32_t> labels((skip + 1u) * n, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const float x = uni(rng);
+      d[i] = x < 0.1f ? 0.0f : x < 0.15f ? kNaN : x < 0.2f ? -2.0f : x < 0.25f ? 45.0f : 39.9f * uni(rng);
+      xyz[3 * i] = uni(rng) - 0.5f, xyz[3 * i + 1] = uni(rng) - 0.5f;
+      const float r = uni(rng);
+      xyz[3 * i + 2] = r < 0.05f ? 0.0f : r < 0.08f ? kNaN : 0.5f + r;
+    }
+    for (std::size_t c = 0; c < skip * n; ++c) labels[c] = uni(rng) < 0.3f ? -1 : static_cast<std::int32_t>(c % 3);
+    std::vector<std::uint16_t> b0(n), b1(n);
+    moth::detail::bin_row_plain(d.data(), n, 1.0f, 40.0f, 20.0f, 0.5f, skip, b0.data());
+    moth::detail::bin_row_avx2(d.data(), n, 1.0f, 40.0f, 20.0f, 0.5f, skip, b1.data());
+    ASSERT_EQ(b0, b1) << "n " << n;
+    std::vector<std::int32_t> s0(n + 8), c0(n + 8), s1(n + 8), c1(n + 8);
+    std::vector<float> x0(n + 8), y0(n + 8), z0(n + 8), x1(n + 8), y1(n + 8), z1(n + 8);
+    const std::size_t k0 = moth::detail::segment_points_plain(b0.data(), n, labels.data(), d.data(), xyz.data(), 63.0f,
+                                                              s0.data(), c0.data(), x0.data(), y0.data(), z0.data());
+    const std::size_t k1 = moth::detail::segment_points_avx2(b0.data(), n, labels.data(), d.data(), xyz.data(), 63.0f,
+                                                             s1.data(), c1.data(), x1.data(), y1.data(), z1.data());
+    ASSERT_EQ(k0, k1) << "n " << n;
+    for (std::size_t k = 0; k < k0; ++k) {
+      ASSERT_EQ(s0[k], s1[k]) << "n " << n << " k " << k;
+      ASSERT_EQ(c0[k], c1[k]) << "n " << n << " k " << k;
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(x0[k]), std::bit_cast<std::uint32_t>(x1[k]));
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(y0[k]), std::bit_cast<std::uint32_t>(y1[k]));
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(z0[k]), std::bit_cast<std::uint32_t>(z1[k]));
+    }
+  }
+#else
+  GTEST_SKIP() << "no AVX2 path in this build";
+#endif
 }
 
 static_assert(moth::Lifter<UDisparityLifter, moth::PinholeCamera>);

@@ -52,6 +52,14 @@ concept ReportsLinearPinhole = requires(const C& c) {
   { c.linear_pinhole() } -> std::convertible_to<std::optional<LinearPinhole>>;
 };
 
+/// An optional capability of a `CameraModel`: `c.ray_row(v)` (const, 0 ≤ v < height()) points
+/// to row v's `width()` rays, stored as the table `ray` reads (`c.ray_row(v)[u]` == `c.ray(u,
+/// v)` bit for bit), so a stage may read a row's rays in lanes instead of one call a pixel.
+template <class C>
+concept ExposesRayRows = requires(const C& c, int v) {
+  { c.ray_row(v) } -> std::convertible_to<const Eigen::Vector3f*>;
+};
+
 /// `c.linear_pinhole()` where the camera reports it, nullopt otherwise.
 template <class C>
 [[nodiscard]] std::optional<LinearPinhole> linear_pinhole_of(const C& c) {

@@ -101,6 +101,11 @@ class PinholeCamera {
     return rays_[index(u, v)];
   }
 
+  /// Row v's `width()` rays (`ExposesRayRows`: `ray_row(v)[u]` is `ray(u, v)`), 0 ≤ v < height().
+  [[nodiscard]] const Eigen::Vector3f* ray_row(int v) const noexcept {
+    return rays_.data() + index(0, v);
+  }
+
   /// Pixel coordinates of sensor-frame point `p_sensor` (m), with distortion applied; nullopt
   /// when `z ≤ 0` or the point lies outside the disc where the distortion is monotonic. The
   /// result may lie outside the image.
@@ -178,5 +183,6 @@ class PinholeCamera {
 
 static_assert(check_camera_model<PinholeCamera>());
 static_assert(ReportsLinearPinhole<PinholeCamera>);
+static_assert(ExposesRayRows<PinholeCamera>);
 
 }  // namespace moth

@@ -47,6 +47,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "moth/core/box.hpp"
@@ -223,8 +224,11 @@ class UDisparityLifter {
     const float inv_bin = static_cast<float>(1.0 / p_.bin_width);
     const float max_d = static_cast<float>(p_.max_disparity);
 
-    // Pass 1: disparity of the region (0 = invalid or beyond max_disparity) and the V-disparity.
-    disp_.resize(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh));
+    // Pass 1: disparity of the region (0 = invalid or beyond max_disparity; a float disparity
+    // image is read where it is, its invalid values are binned as such) and the V-disparity.
+    const bool in_place = range.kind() == DepthOrDisparityKind::kDisparityFloat;
+    if (!in_place) disp_.resize(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh));
+    rows_.resize(static_cast<std::size_t>(gh));
     const bool ground = p_.ground.enabled;
     const std::size_t nb = static_cast<std::size_t>(bins_);
     const auto skip = static_cast<std::uint16_t>(bins_);
@@ -236,17 +240,25 @@ class UDisparityLifter {
     range.visit_disparity(fb, [&](const auto& view, const auto& decode) {
       for (int v = g.v0; v <= g.v1; ++v) {
         const auto* row = view.row(v) + g.u0;
-        float* out = disp_.data() + static_cast<std::size_t>(v - g.v0) * gw;
-        for (int i = 0; i < gw; ++i) {
-          const float d = decode(row[i]);
-          out[i] = d < max_d ? d : 0.0f;
+        const float* out = nullptr;
+        if constexpr (std::is_same_v<std::remove_cvref_t<decltype(*row)>, float>) {
+          if (in_place) out = row;  // decode(d) is d for 0 < d < max_disparity, 0 otherwise
         }
+        if (out == nullptr) {
+          float* dst = disp_.data() + static_cast<std::size_t>(v - g.v0) * gw;
+          for (int i = 0; i < gw; ++i) {
+            const float d = decode(row[i]);
+            dst[i] = d < max_d ? d : 0.0f;
+          }
+          out = dst;
+        }
+        rows_[static_cast<std::size_t>(v - g.v0)] = out;
         if (!ground) continue;
         // The row's bins (bins_ for an invalid pixel) into four interleaved row histograms of
         // bins_ + 1 counters: a row's pixels mostly share a few bins, and one table would
         // chain every increment on the previous store to the same counter.
         std::uint16_t* rb = bin_.data();
-        detail::bin_row(out, gw, inv_bin, -1e30f, 1.0f, skip, rb);
+        detail::bin_row(out, gw, inv_bin, max_d, -1e30f, 1.0f, skip, rb);
         std::int32_t* h = vrow_.data();
         const std::size_t hs = nb + 1;
         int i = 0;
@@ -273,10 +285,10 @@ class UDisparityLifter {
     bin_.resize(static_cast<std::size_t>(m.height()) * cols);
     const float tol = static_cast<float>(p_.ground.tolerance);
     for (int v = m.v0; v <= m.v1; ++v) {
-      const float* row = disp_.data() + static_cast<std::size_t>(v - g.v0) * gw + (m.u0 - g.u0);
+      const float* row = rows_[static_cast<std::size_t>(v - g.v0)] + (m.u0 - g.u0);
       std::uint16_t* bins = bin_.data() + static_cast<std::size_t>(v - m.v0) * cols;
       const float floor_d = ground_ ? static_cast<float>(ground_->disparity(v)) : -1e30f;
-      detail::bin_row(row, cols, inv_bin, floor_d, tol, skip, bins);
+      detail::bin_row(row, cols, inv_bin, max_d, floor_d, tol, skip, bins);
       std::int32_t* uh = uhist_.data();
       for (std::size_t i = 0; i < cols; ++i) ++uh[static_cast<std::size_t>(bins[i]) * cols + i];
     }
@@ -308,8 +320,7 @@ class UDisparityLifter {
       }
     }
     in_box_.assign(nseg, 0);
-    row_.resize(4 * cols);
-    row_rays_.resize(cols);
+    row_.resize(6 * cols + 24);
     row_seg_.resize(cols + 8);
     row_col_.resize(cols + 8);
     const int w = range.width();
@@ -322,35 +333,43 @@ class UDisparityLifter {
     const std::size_t* offsets = offsets_.data();
     std::int32_t* in_box = in_box_.data();
     const std::int32_t* labels = labels_.data();
-    float *rd = row_.data(), *px = rd + cols, *py = px + cols, *pz = py + cols;
-    Eigen::Vector3f* rays = row_rays_.data();
+    // The row's rays (x, y, z arrays over its columns) and the packed pixels' points.
+    float *rx = row_.data(), *ry = rx + cols, *rz = ry + cols;
+    float *px = rz + cols, *py = px + cols + 8, *pz = py + cols + 8;
     std::int32_t *rseg = row_seg_.data(), *rcol = row_col_.data();
     for (int v = m.v0; v <= m.v1; ++v) {
-      const float* row = disp_.data() + static_cast<std::size_t>(v - g.v0) * gw + (m.u0 - g.u0);
+      const float* row = rows_[static_cast<std::size_t>(v - g.v0)] + (m.u0 - g.u0);
       const std::uint16_t* bins = bin_.data() + static_cast<std::size_t>(v - m.v0) * cols;
-      // The row's segment pixels, packed without a branch.
-      const std::size_t n = detail::pack_segments(bins, cols, labels, rseg, rcol);
-      if (n == 0) continue;
-      // Their rays and disparities, then the points in lanes (a pixel without a ray, z ≤ 0,
-      // is dropped when scattered).
-      for (std::size_t j = 0; j < n; ++j) {
-        const int i = rcol[j];
-        rays[j] = camera.ray(m.u0 + i, v);
-        rd[j] = row[i];
+      std::size_t n = 0;
+      if constexpr (ExposesRayRows<Camera>) {
+        // The row's segment pixels and their points in one pass over the camera's rays.
+        const float* r = camera.ray_row(v)[m.u0].data();  // x, y, z of each column
+        n = detail::segment_points(bins, cols, labels, row, r, fbf, rseg, rcol, px, py, pz);
+        if (n == 0) continue;
+      } else {
+        // The row's segment pixels, packed without a branch; the row's rays; then the packed
+        // pixels' points in lanes (a pixel without a ray, z ≤ 0, gets segment −1 and is
+        // skipped when scattered).
+        n = detail::pack_segments(bins, cols, labels, rseg, rcol);
+        if (n == 0) continue;
+        for (std::size_t i = 0; i < cols; ++i) {
+          const Eigen::Vector3f r = camera.ray(m.u0 + static_cast<int>(i), v);
+          rx[i] = r.x(), ry[i] = r.y(), rz[i] = r.z();
+        }
+        detail::backproject_packed(row, rx, ry, rz, 1, rcol, n, fbf, rseg, px, py, pz);
       }
-      detail::backproject_row(rd, rays[0].data(), n, fbf, px, py, pz);
       // Copied to their segments a run at a time (a row crosses few segments, so runs are long).
       const bool row_in_box = box && v >= box->v0 && v <= box->v1;
       const int bu0 = box ? box->u0 - m.u0 : 0, bu1 = box ? box->u1 - m.u0 : -1;
       const std::int32_t base = v * w + m.u0;
       for (std::size_t j = 0; j < n;) {
-        if (!(rays[j].z() > 0.0f)) {
+        const std::int32_t s = rseg[j];
+        if (s < 0) {
           ++j;
           continue;
         }
-        const std::int32_t s = rseg[j];
         std::size_t e = j + 1;
-        while (e < n && rseg[e] == s && rays[e].z() > 0.0f) ++e;
+        while (e < n && rseg[e] == s) ++e;
         const std::size_t len = e - j, at = fill[s];
         std::copy_n(px + j, len, xs + at);
         std::copy_n(py + j, len, ys + at);
@@ -532,10 +551,10 @@ class UDisparityLifter {
   int bins_ = 0;
   int map_cols_ = 0, map_u0_ = 0;
   std::optional<GroundLine> ground_;
-  std::vector<float> disp_;
+  std::vector<float> disp_;         // decoded disparity of region g (not for float disparity)
+  std::vector<const float*> rows_;  // each row of region g: disp_'s or the input's
   std::vector<std::uint16_t> bin_;  // pass 2's bin of each pixel of region m (bins_: none)
-  std::vector<float> row_;          // pass 3's packed row: disparity, point
-  std::vector<Eigen::Vector3f> row_rays_;  // pass 3's packed row: rays
+  std::vector<float> row_;          // pass 3's row: rays by column, packed points
   std::vector<std::int32_t> row_seg_, row_col_, vrow_;
   // Per segment (label order): the buffers its points and pixels are written to.
   std::vector<std::vector<Eigen::Vector3f>> pool_points_;

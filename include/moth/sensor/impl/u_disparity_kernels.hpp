@@ -30,15 +30,38 @@ inline void backproject_row_plain(const float* d, const float* ray, std::size_t 
   }
 }
 
+/// Back-projection of packed pixels from a row's rays: for each of the `n` pixels k at column
+/// i = `col[k]`, with disparity `d[i]` (pixels) and ray (`rx[s·i]`, `ry[s·i]`, `rz[s·i]`), s =
+/// `stride` (1 for three arrays, 3 for packed xyz rays), z = `fb` / d and (x, y) = (rx, ry) ·
+/// (z / rz), as `backproject_row_plain`; a pixel without a ray (rz ≤ 0 or NaN) gets `seg[k]` =
+/// −1. Pixels with d ≤ 0 get meaningless values.
+inline void backproject_packed_plain(const float* d, const float* rx, const float* ry,
+                                     const float* rz, int stride, const std::int32_t* col,
+                                     std::size_t n, float fb, std::int32_t* seg, float* x,
+                                     float* y, float* z) noexcept {
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t c = static_cast<std::size_t>(col[k]);
+    const std::size_t i = c * static_cast<std::size_t>(stride);
+    const float zi = fb / d[c];
+    const float r = rz[i];
+    const float sc = zi / r;
+    x[k] = rx[i] * sc;
+    y[k] = ry[i] * sc;
+    z[k] = zi;
+    seg[k] = r > 0.0f ? seg[k] : -1;
+  }
+}
+
 /// The disparity bin of each of the `n` disparities `d[i]` of one row, or `skip` for a pixel
-/// that is invalid (d ≤ 0, NaN) or on the floor (|d − `floor_d`| ≤ `tol`):
-/// bin = int(d · `inv_bin`) (at most `skip` − 1, should d · inv_bin round up to the bin count),
-/// with 0 ≤ d < max_disparity ensured by the caller.
-inline void bin_row_plain(const float* d, std::size_t n, float inv_bin, float floor_d, float tol,
-                          std::uint16_t skip, std::uint16_t* bins) noexcept {
+/// that is invalid (not in (0, `max_d`): NaN, ≤ 0, too large) or on the floor (|d − `floor_d`|
+/// ≤ `tol`): bin = int(d · `inv_bin`) (at most `skip` − 1, should d · inv_bin round up to the
+/// bin count).
+inline void bin_row_plain(const float* d, std::size_t n, float inv_bin, float max_d,
+                          float floor_d, float tol, std::uint16_t skip,
+                          std::uint16_t* bins) noexcept {
   for (std::size_t i = 0; i < n; ++i) {
     const float di = d[i];
-    const bool keep = di > 0.0f && !(std::abs(di - floor_d) <= tol);
+    const bool keep = di > 0.0f && di < max_d && !(std::abs(di - floor_d) <= tol);
     const int b = std::min(static_cast<int>(di * inv_bin), skip - 1);
     bins[i] = keep ? static_cast<std::uint16_t>(b) : skip;
   }
@@ -56,6 +79,33 @@ inline std::size_t pack_segments_plain(const std::uint16_t* bins, std::size_t n,
     seg[k] = s;
     col[k] = static_cast<std::int32_t>(i);
     k += s >= 0 ? 1 : 0;
+  }
+  return k;
+}
+
+/// The segment pixels of one row and their points in one pass: `pack_segments_plain`, then
+/// `backproject_packed_plain` of the packed pixels with disparities `d` (the row's, by column)
+/// and the rays `xyz[3i]`, `xyz[3i + 1]`, `xyz[3i + 2]` of column i; pixels without a ray (rz ≤ 0
+/// or NaN) are left out. Returns the count k; `seg`, `col`, `x`, `y`, `z` hold `n` + 8 values.
+inline std::size_t segment_points_plain(const std::uint16_t* bins, std::size_t n,
+                                        const std::int32_t* labels, const float* d,
+                                        const float* xyz, float fb, std::int32_t* seg,
+                                        std::int32_t* col, float* x, float* y,
+                                        float* z) noexcept {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t s = labels[static_cast<std::size_t>(bins[i]) * n + i];
+    if (s < 0) continue;
+    const float zi = fb / d[i];
+    const float r = xyz[3 * i + 2];
+    if (!(r > 0.0f)) continue;
+    const float sc = zi / r;
+    seg[k] = s;
+    col[k] = static_cast<std::int32_t>(i);
+    x[k] = xyz[3 * i] * sc;
+    y[k] = xyz[3 * i + 1] * sc;
+    z[k] = zi;
+    ++k;
   }
   return k;
 }
@@ -78,35 +128,134 @@ MOTH_TARGET_AVX2 inline void backproject_row_avx2(const float* d, const float* r
   backproject_row_plain(d + i, ray + 3 * i, n - i, fb, x + i, y + i, z + i);
 }
 
+MOTH_TARGET_AVX2 inline void backproject_packed_avx2(const float* d, const float* rx,
+                                                     const float* ry, const float* rz,
+                                                     int stride, const std::int32_t* col,
+                                                     std::size_t n, float fb, std::int32_t* seg,
+                                                     float* x, float* y, float* z) noexcept {
+  const __m256 vfb = _mm256_set1_ps(fb);
+  const __m256i none = _mm256_set1_epi32(-1);
+  const __m256i vs = _mm256_set1_epi32(stride);
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(col + k));
+    const __m256i i = _mm256_mullo_epi32(c, vs);
+    const __m256 zi = _mm256_div_ps(vfb, _mm256_i32gather_ps(d, c, 4));
+    const __m256 r = _mm256_i32gather_ps(rz, i, 4);
+    const __m256 sc = _mm256_div_ps(zi, r);
+    _mm256_storeu_ps(x + k, _mm256_mul_ps(_mm256_i32gather_ps(rx, i, 4), sc));
+    _mm256_storeu_ps(y + k, _mm256_mul_ps(_mm256_i32gather_ps(ry, i, 4), sc));
+    _mm256_storeu_ps(z + k, zi);
+    const __m256i ok = _mm256_castps_si256(_mm256_cmp_ps(r, _mm256_setzero_ps(), _CMP_GT_OQ));
+    const __m256i s = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(seg + k));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(seg + k), _mm256_blendv_epi8(none, s, ok));
+  }
+  backproject_packed_plain(d, rx, ry, rz, stride, col + k, n - k, fb, seg + k, x + k, y + k,
+                           z + k);
+}
+
+// x, y and z of the eight packed rays at `p` (24 floats, x y z x y z ...): the 128-bit
+// quarters of pixels 0–3 and 4–7 side by side, then five shuffles.
+MOTH_TARGET_AVX2 inline void deinterleave_rays_avx2(const float* p, __m256& x, __m256& y,
+                                                   __m256& z) noexcept {
+  const __m256 m03 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p)),
+                                          _mm_loadu_ps(p + 12), 1);
+  const __m256 m14 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 4)),
+                                          _mm_loadu_ps(p + 16), 1);
+  const __m256 m25 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 8)),
+                                          _mm_loadu_ps(p + 20), 1);
+  const __m256 xy = _mm256_shuffle_ps(m14, m25, _MM_SHUFFLE(2, 1, 3, 2));
+  const __m256 yz = _mm256_shuffle_ps(m03, m14, _MM_SHUFFLE(1, 0, 2, 1));
+  x = _mm256_shuffle_ps(m03, xy, _MM_SHUFFLE(2, 0, 3, 0));
+  y = _mm256_shuffle_ps(yz, xy, _MM_SHUFFLE(3, 1, 2, 0));
+  z = _mm256_shuffle_ps(yz, m25, _MM_SHUFFLE(3, 0, 3, 1));
+}
+
+// `segment_points_plain`: eight pixels at a time, the labels gathered, every pixel
+// back-projected from contiguous loads, then the segment pixels packed.
+MOTH_TARGET_AVX2 inline std::size_t segment_points_avx2(const std::uint16_t* bins, std::size_t n,
+                                                        const std::int32_t* labels,
+                                                        const float* d, const float* xyz,
+                                                        float fb, std::int32_t* seg,
+                                                        std::int32_t* col, float* x, float* y,
+                                                        float* z) noexcept {
+  const auto& kPack = pack_lanes();
+  const __m256i vn = _mm256_set1_epi32(static_cast<int>(n));
+  const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i none = _mm256_set1_epi32(-1);
+  const __m256 vfb = _mm256_set1_ps(fb);
+  std::size_t k = 0, i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256i b = _mm256_cvtepu16_epi32(
+        _mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + i)));
+    const __m256i c = _mm256_add_epi32(iota, _mm256_set1_epi32(static_cast<int>(i)));
+    const __m256i s = _mm256_i32gather_epi32(labels, _mm256_add_epi32(_mm256_mullo_epi32(b, vn), c), 4);
+    const __m256 is_seg = _mm256_castsi256_ps(_mm256_cmpgt_epi32(s, none));
+    const int any = _mm256_movemask_ps(is_seg);
+    if (any == 0) continue;
+    __m256 rx, ry, rz;
+    deinterleave_rays_avx2(xyz + 3 * i, rx, ry, rz);
+    const int mask =
+        _mm256_movemask_ps(_mm256_and_ps(is_seg, _mm256_cmp_ps(rz, _mm256_setzero_ps(), _CMP_GT_OQ)));
+    const __m256 zi = _mm256_div_ps(vfb, _mm256_loadu_ps(d + i));
+    const __m256 sc = _mm256_div_ps(zi, rz);
+    const __m256i perm = _mm256_loadu_si256(
+        reinterpret_cast<const __m256i*>(kPack[static_cast<std::size_t>(mask)].data()));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(seg + k), _mm256_permutevar8x32_epi32(s, perm));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(col + k), _mm256_permutevar8x32_epi32(c, perm));
+    _mm256_storeu_ps(x + k, _mm256_permutevar8x32_ps(_mm256_mul_ps(rx, sc), perm));
+    _mm256_storeu_ps(y + k, _mm256_permutevar8x32_ps(_mm256_mul_ps(ry, sc), perm));
+    _mm256_storeu_ps(z + k, _mm256_permutevar8x32_ps(zi, perm));
+    k += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(mask)));
+  }
+  for (; i < n; ++i) {
+    const std::int32_t s = labels[static_cast<std::size_t>(bins[i]) * n + i];
+    if (s < 0) continue;
+    const float zi = fb / d[i];
+    const float r = xyz[3 * i + 2];
+    if (!(r > 0.0f)) continue;
+    const float sc = zi / r;
+    seg[k] = s;
+    col[k] = static_cast<std::int32_t>(i);
+    x[k] = xyz[3 * i] * sc;
+    y[k] = xyz[3 * i + 1] * sc;
+    z[k] = zi;
+    ++k;
+  }
+  return k;
+}
+
 // Eight pixels of `bin_row_avx2` as 32-bit bins.
-MOTH_TARGET_AVX2 inline __m256i bin_eight_avx2(const float* p, __m256 vinv, __m256 vfloor,
-                                               __m256 vtol, __m256i vlast,
+MOTH_TARGET_AVX2 inline __m256i bin_eight_avx2(const float* p, __m256 vinv, __m256 vmax,
+                                               __m256 vfloor, __m256 vtol, __m256i vlast,
                                                __m256i vskip) noexcept {
   const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
   const __m256 di = _mm256_loadu_ps(p);
   const __m256 off = _mm256_and_ps(_mm256_sub_ps(di, vfloor), abs_mask);
-  const __m256 keep = _mm256_and_ps(_mm256_cmp_ps(di, _mm256_setzero_ps(), _CMP_GT_OQ),
-                                    _mm256_cmp_ps(off, vtol, _CMP_NLE_UQ));
+  const __m256 valid = _mm256_and_ps(_mm256_cmp_ps(di, _mm256_setzero_ps(), _CMP_GT_OQ),
+                                     _mm256_cmp_ps(di, vmax, _CMP_LT_OQ));
+  const __m256 keep = _mm256_and_ps(valid, _mm256_cmp_ps(off, vtol, _CMP_NLE_UQ));
   const __m256i b = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(di, vinv)), vlast);
   return _mm256_blendv_epi8(vskip, b, _mm256_castps_si256(keep));
 }
 
 MOTH_TARGET_AVX2 inline void bin_row_avx2(const float* d, std::size_t n, float inv_bin,
-                                          float floor_d, float tol, std::uint16_t skip,
-                                          std::uint16_t* bins) noexcept {
+                                          float max_d, float floor_d, float tol,
+                                          std::uint16_t skip, std::uint16_t* bins) noexcept {
   const __m256 vinv = _mm256_set1_ps(inv_bin), vfloor = _mm256_set1_ps(floor_d);
+  const __m256 vmax = _mm256_set1_ps(max_d);
   const __m256 vtol = _mm256_set1_ps(tol);
   const __m256i vlast = _mm256_set1_epi32(skip - 1), vskip = _mm256_set1_epi32(skip);
   std::size_t i = 0;
   for (; i + 16 <= n; i += 16) {
     // packus interleaves the 128-bit halves; the permutation restores pixel order.
     const __m256i packed =
-        _mm256_packus_epi32(bin_eight_avx2(d + i, vinv, vfloor, vtol, vlast, vskip),
-                            bin_eight_avx2(d + i + 8, vinv, vfloor, vtol, vlast, vskip));
+        _mm256_packus_epi32(bin_eight_avx2(d + i, vinv, vmax, vfloor, vtol, vlast, vskip),
+                            bin_eight_avx2(d + i + 8, vinv, vmax, vfloor, vtol, vlast, vskip));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(bins + i),
                         _mm256_permute4x64_epi64(packed, 0xD8));
   }
-  bin_row_plain(d + i, n - i, inv_bin, floor_d, tol, skip, bins + i);
+  bin_row_plain(d + i, n - i, inv_bin, max_d, floor_d, tol, skip, bins + i);
 }
 
 MOTH_TARGET_AVX2 inline std::size_t pack_segments_avx2(const std::uint16_t* bins, std::size_t n,
@@ -150,13 +299,41 @@ inline void backproject_row(const float* d, const float* ray, std::size_t n, flo
   backproject_row_plain(d, ray, n, fb, x, y, z);
 }
 
-/// `bin_row_plain` with the fastest kernel available.
-inline void bin_row(const float* d, std::size_t n, float inv_bin, float floor_d, float tol,
-                    std::uint16_t skip, std::uint16_t* bins) noexcept {
+/// `backproject_packed_plain` with the fastest kernel available.
+inline void backproject_packed(const float* d, const float* rx, const float* ry, const float* rz,
+                               int stride, const std::int32_t* col, std::size_t n, float fb,
+                               std::int32_t* seg, float* x, float* y, float* z) noexcept {
 #ifdef MOTH_SIMD_AVX2
-  if (simd_isa_available(SimdIsa::kAvx2)) return bin_row_avx2(d, n, inv_bin, floor_d, tol, skip, bins);
+  if (simd_isa_available(SimdIsa::kAvx2)) {
+    return backproject_packed_avx2(d, rx, ry, rz, stride, col, n, fb, seg, x, y, z);
+  }
 #endif
-  bin_row_plain(d, n, inv_bin, floor_d, tol, skip, bins);
+  backproject_packed_plain(d, rx, ry, rz, stride, col, n, fb, seg, x, y, z);
+}
+
+/// `segment_points_plain` with the fastest kernel available (the row width limit of
+/// `pack_segments`).
+inline std::size_t segment_points(const std::uint16_t* bins, std::size_t n,
+                                  const std::int32_t* labels, const float* d, const float* xyz,
+                                  float fb, std::int32_t* seg, std::int32_t* col, float* x,
+                                  float* y, float* z) noexcept {
+#ifdef MOTH_SIMD_AVX2
+  if (n < 32768 && simd_isa_available(SimdIsa::kAvx2)) {
+    return segment_points_avx2(bins, n, labels, d, xyz, fb, seg, col, x, y, z);
+  }
+#endif
+  return segment_points_plain(bins, n, labels, d, xyz, fb, seg, col, x, y, z);
+}
+
+/// `bin_row_plain` with the fastest kernel available.
+inline void bin_row(const float* d, std::size_t n, float inv_bin, float max_d, float floor_d,
+                    float tol, std::uint16_t skip, std::uint16_t* bins) noexcept {
+#ifdef MOTH_SIMD_AVX2
+  if (simd_isa_available(SimdIsa::kAvx2)) {
+    return bin_row_avx2(d, n, inv_bin, max_d, floor_d, tol, skip, bins);
+  }
+#endif
+  bin_row_plain(d, n, inv_bin, max_d, floor_d, tol, skip, bins);
 }
 
 /// `pack_segments_plain` with the fastest kernel available. The gather's 32-bit cell indices
