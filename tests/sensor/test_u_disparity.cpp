@@ -396,6 +396,13 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
       ASSERT_EQ(std::bit_cast<std::uint32_t>(y0[k]), std::bit_cast<std::uint32_t>(y1[k]));
       ASSERT_EQ(std::bit_cast<std::uint32_t>(z0[k]), std::bit_cast<std::uint32_t>(z1[k]));
     }
+    std::vector<float> i0(3 * n), i1(3 * n);
+    moth::detail::interleave_points_plain(d.data(), xyz.data(), xyz.data() + n, n, i0.data());
+    moth::detail::interleave_points_avx2(d.data(), xyz.data(), xyz.data() + n, n, i1.data());
+    for (std::size_t k = 0; k < 3 * n; ++k) {
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(i0[k]), std::bit_cast<std::uint32_t>(i1[k])) << k;
+    }
+    for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(std::bit_cast<std::uint32_t>(i0[3 * k]), std::bit_cast<std::uint32_t>(d[k]));
   }
 #else
   GTEST_SKIP() << "no AVX2 path in this build";

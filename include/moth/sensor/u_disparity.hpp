@@ -308,6 +308,7 @@ class UDisparityLifter {
     // With keep_pixels, each segment's points and pixels go straight into its own buffers,
     // which step 4 swaps into the results (no copy).
     const bool keep = p_.keep_pixels;
+    static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "packed points and rays");
     if (keep) {
       if (pool_points_.size() < nseg) pool_points_.resize(nseg), pool_pixels_.resize(nseg);
       pts_base_.resize(nseg);
@@ -377,10 +378,8 @@ class UDisparityLifter {
         if (keep) {
           Eigen::Vector3f* pts = pts_base[s] + (at - offsets[s]);
           std::int32_t* pixels = pix_base[s] + (at - offsets[s]);
-          for (std::size_t t = 0; t < len; ++t) {
-            pts[t] = Eigen::Vector3f(px[j + t], py[j + t], pz[j + t]);
-            pixels[t] = base + rcol[j + t];
-          }
+          detail::interleave_points(px + j, py + j, pz + j, len, pts[0].data());
+          for (std::size_t t = 0; t < len; ++t) pixels[t] = base + rcol[j + t];
         }
         if (row_in_box) {
           std::int32_t boxed = 0;

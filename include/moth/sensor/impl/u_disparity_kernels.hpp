@@ -110,6 +110,14 @@ inline std::size_t segment_points_plain(const std::uint16_t* bins, std::size_t n
   return k;
 }
 
+/// The `n` points (`x[i]`, `y[i]`, `z[i]`) written as packed x y z triples to `xyz` (3n floats).
+inline void interleave_points_plain(const float* x, const float* y, const float* z,
+                                    std::size_t n, float* xyz) noexcept {
+  for (std::size_t i = 0; i < n; ++i) {
+    xyz[3 * i] = x[i], xyz[3 * i + 1] = y[i], xyz[3 * i + 2] = z[i];
+  }
+}
+
 #ifdef MOTH_SIMD_AVX2
 MOTH_TARGET_AVX2 inline void backproject_row_avx2(const float* d, const float* ray,
                                                   std::size_t n, float fb, float* x, float* y,
@@ -225,6 +233,31 @@ MOTH_TARGET_AVX2 inline std::size_t segment_points_avx2(const std::uint16_t* bin
   return k;
 }
 
+// `interleave_points_plain`, eight points at a time: `deinterleave_rays_avx2` backwards.
+MOTH_TARGET_AVX2 inline void interleave_points_avx2(const float* x, const float* y,
+                                                    const float* z, std::size_t n,
+                                                    float* xyz) noexcept {
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 vx = _mm256_loadu_ps(x + i), vy = _mm256_loadu_ps(y + i);
+    const __m256 vz = _mm256_loadu_ps(z + i);
+    const __m256 rxy = _mm256_shuffle_ps(vx, vy, _MM_SHUFFLE(2, 0, 2, 0));
+    const __m256 ryz = _mm256_shuffle_ps(vy, vz, _MM_SHUFFLE(3, 1, 3, 1));
+    const __m256 rzx = _mm256_shuffle_ps(vz, vx, _MM_SHUFFLE(3, 1, 2, 0));
+    const __m256 r03 = _mm256_shuffle_ps(rxy, rzx, _MM_SHUFFLE(2, 0, 2, 0));
+    const __m256 r14 = _mm256_shuffle_ps(ryz, rxy, _MM_SHUFFLE(3, 1, 2, 0));
+    const __m256 r25 = _mm256_shuffle_ps(rzx, ryz, _MM_SHUFFLE(3, 1, 3, 1));
+    float* o = xyz + 3 * i;
+    _mm_storeu_ps(o, _mm256_castps256_ps128(r03));
+    _mm_storeu_ps(o + 4, _mm256_castps256_ps128(r14));
+    _mm_storeu_ps(o + 8, _mm256_castps256_ps128(r25));
+    _mm_storeu_ps(o + 12, _mm256_extractf128_ps(r03, 1));
+    _mm_storeu_ps(o + 16, _mm256_extractf128_ps(r14, 1));
+    _mm_storeu_ps(o + 20, _mm256_extractf128_ps(r25, 1));
+  }
+  interleave_points_plain(x + i, y + i, z + i, n - i, xyz + 3 * i);
+}
+
 // Eight pixels of `bin_row_avx2` as 32-bit bins.
 MOTH_TARGET_AVX2 inline __m256i bin_eight_avx2(const float* p, __m256 vinv, __m256 vmax,
                                                __m256 vfloor, __m256 vtol, __m256i vlast,
@@ -323,6 +356,15 @@ inline std::size_t segment_points(const std::uint16_t* bins, std::size_t n,
   }
 #endif
   return segment_points_plain(bins, n, labels, d, xyz, fb, seg, col, x, y, z);
+}
+
+/// `interleave_points_plain` with the fastest kernel available.
+inline void interleave_points(const float* x, const float* y, const float* z, std::size_t n,
+                              float* xyz) noexcept {
+#ifdef MOTH_SIMD_AVX2
+  if (simd_isa_available(SimdIsa::kAvx2)) return interleave_points_avx2(x, y, z, n, xyz);
+#endif
+  interleave_points_plain(x, y, z, n, xyz);
 }
 
 /// `bin_row_plain` with the fastest kernel available.
