@@ -378,6 +378,7 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
       xyz[3 * i + 2] = r < 0.05f ? 0.0f : r < 0.08f ? kNaN : 0.5f + r;
     }
     for (std::size_t c = 0; c < skip * n; ++c) labels[c] = uni(rng) < 0.3f ? -1 : static_cast<std::int32_t>(c % 3);
+    if (n % 3 == 0) std::fill(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(n, 16)), 0.0f);
     std::vector<std::uint16_t> b0(n), b1(n);
     moth::detail::bin_row_plain(d.data(), n, 1.0f, 40.0f, 20.0f, 0.5f, skip, b0.data());
     moth::detail::bin_row_avx2(d.data(), n, 1.0f, 40.0f, 20.0f, 0.5f, skip, b1.data());
@@ -386,7 +387,7 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
     std::vector<float> x0(n + 8), y0(n + 8), z0(n + 8), x1(n + 8), y1(n + 8), z1(n + 8);
     const std::size_t k0 = moth::detail::segment_points_plain(b0.data(), n, labels.data(), d.data(), xyz.data(), 63.0f,
                                                               s0.data(), c0.data(), x0.data(), y0.data(), z0.data());
-    const std::size_t k1 = moth::detail::segment_points_avx2(b0.data(), n, labels.data(), d.data(), xyz.data(), 63.0f,
+    const std::size_t k1 = moth::detail::segment_points_avx2(b0.data(), n, skip, labels.data(), d.data(), xyz.data(), 63.0f,
                                                              s1.data(), c1.data(), x1.data(), y1.data(), z1.data());
     ASSERT_EQ(k0, k1) << "n " << n;
     for (std::size_t k = 0; k < k0; ++k) {
@@ -396,6 +397,28 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
       ASSERT_EQ(std::bit_cast<std::uint32_t>(y0[k]), std::bit_cast<std::uint32_t>(y1[k]));
       ASSERT_EQ(std::bit_cast<std::uint32_t>(z0[k]), std::bit_cast<std::uint32_t>(z1[k]));
     }
+    // The ray-call path: packed first, then back-projected from the rays by column.
+    const std::size_t p0 = moth::detail::pack_segments_plain(b0.data(), n, labels.data(), s0.data(), c0.data());
+    const std::size_t p1 = moth::detail::pack_segments_avx2(b0.data(), n, labels.data(), s1.data(), c1.data());
+    ASSERT_EQ(p0, p1);
+    for (std::size_t k = 0; k < p0; ++k) {
+      ASSERT_EQ(s0[k], s1[k]);
+      ASSERT_EQ(c0[k], c1[k]);
+    }
+    moth::detail::backproject_packed_plain(d.data(), xyz.data(), xyz.data() + 1, xyz.data() + 2, 3, c0.data(), p0,
+                                           63.0f, s0.data(), x0.data(), y0.data(), z0.data());
+    moth::detail::backproject_packed_avx2(d.data(), xyz.data(), xyz.data() + 1, xyz.data() + 2, 3, c1.data(), p1,
+                                          63.0f, s1.data(), x1.data(), y1.data(), z1.data());
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < p0; ++k) {
+      ASSERT_EQ(s0[k], s1[k]) << "n " << n << " k " << k;
+      if (s0[k] < 0) continue;
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(x0[k]), std::bit_cast<std::uint32_t>(x1[k]));
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(y0[k]), std::bit_cast<std::uint32_t>(y1[k]));
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(z0[k]), std::bit_cast<std::uint32_t>(z1[k]));
+      ++kept;
+    }
+    ASSERT_EQ(kept, k0);  // the same pixels as the one-pass kernel keeps
     std::vector<float> i0(3 * n), i1(3 * n);
     moth::detail::interleave_points_plain(d.data(), xyz.data(), xyz.data() + n, n, i0.data());
     moth::detail::interleave_points_avx2(d.data(), xyz.data(), xyz.data() + n, n, i1.data());
@@ -407,6 +430,30 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
 #else
   GTEST_SKIP() << "no AVX2 path in this build";
 #endif
+}
+
+// The large-input sample of median_sampled (kLargeSample = 2048 values from kLargeSampled =
+// 65536 on: whole-image segments) against sorting, including orders that defeat the
+// systematic sample (sorted, a period equal to its step: the exact fallback answers).
+TEST(UDisparity, LargeSampleMedianEqualsTheSortedMedian) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  moth::detail::OrderStatistics select;
+  for (const std::size_t n : {std::size_t{65535}, std::size_t{65536}, std::size_t{70001}}) {
+    for (int kind = 0; kind < 4; ++kind) {
+      std::vector<float> v(n);
+      const std::size_t step = n / 2048;
+      for (std::size_t i = 0; i < n; ++i) {
+        v[i] = kind == 0   ? 7.0f + 0.07f * (uni(rng) - 0.5f)
+               : kind == 1 ? static_cast<float>(i) * 0.001f
+               : kind == 2 ? (i % step == step / 2 ? 100.0f : 1.0f + uni(rng))
+                           : std::round(uni(rng) * 5.0f) * 0.25f;
+      }
+      const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+      EXPECT_EQ(select.median_sampled(v.data(), n, *lo, *hi), sorted_median(v))
+          << "n " << n << " kind " << kind;
+    }
+  }
 }
 
 static_assert(moth::Lifter<UDisparityLifter, moth::PinholeCamera>);

@@ -369,10 +369,10 @@ class OrderStatistics {
   /// The median of `v[0, n)` (values in [`lo`, `hi`], finite), or with `deviation` the median
   /// of fl(|v[i] − `centre`|) (the MAD's; then in [`lo`, `hi`] too): the value `median_by`
   /// gives, faster on large inputs (`n` ≥ `kSampled`). Ranks of a systematic sample of
-  /// `kSample` values bracket the median's ranks (the selection of Floyd and Rivest, "Expected
-  /// time bounds for selection", 1975); one vectorised pass counts the values below the
-  /// bracket and packs those inside it (no histogram), and only those are ranked. The bracket
-  /// is checked: one that misses the ranks (rare; a matter of speed only) falls back to
+  /// `kSample` values (`kLargeSample` from `kLargeSampled` on) bracket the median's ranks (the
+  /// selection of Floyd and Rivest, "Expected time bounds for selection", 1975); one vectorised
+  /// pass counts the values below the bracket and packs those inside it (no histogram), and
+  /// only those are ranked. The bracket is checked: one that misses the ranks (rare; a matter of speed only) falls back to
   /// `median_by`, so the result is always exact.
   [[nodiscard]] float median_sampled(const float* v, std::size_t n, float lo, float hi,
                                      bool deviation = false, float centre = 0.0f) {
@@ -392,14 +392,18 @@ class OrderStatistics {
   static constexpr std::size_t kSampled = 2048;
 
  private:
-  // Values [lo, hi] likely to bracket ranks k0 ≤ k1 of the n ≥ kSample values value(i): ranks
-  // of a systematic sample of kSample of them, widened by 3.5 standard deviations of a sample
-  // quantile's rank (√kSample / 2).
+  // Values [lo, hi] likely to bracket ranks k0 ≤ k1 of the n ≥ kSampled values value(i): ranks
+  // of a systematic sample of s of them (kSample, or kLargeSample for n ≥ kLargeSampled),
+  // widened by 3.5 standard deviations of a sample quantile's rank (√s / 2).
   template <class ValueAt>
   [[nodiscard]] std::pair<float, float> sample_bracket(std::size_t n, const ValueAt& value,
                                                        std::size_t k0, std::size_t k1) {
-    constexpr std::size_t s = kSample;
-    constexpr std::size_t delta = 28;  // ≥ 3.5 · √256 / 2
+    // The sample grows with n, as in Floyd and Rivest's selection: from kLargeSampled values on
+    // (a whole-image U-disparity segment, not a lifter's box) the narrower bracket of 2048
+    // samples saves more than their two selections cost (benchmarks/README.md, bm_lifters).
+    const bool large = n >= kLargeSampled;
+    const std::size_t s = large ? kLargeSample : kSample;
+    const std::size_t delta = large ? 80 : 28;  // ≥ 3.5 · √s / 2
     const std::size_t step = n / s;
     sample_.resize(s);
     for (std::size_t i = 0; i < s; ++i) sample_[i] = value(i * step + step / 2);
@@ -424,6 +428,8 @@ class OrderStatistics {
   // 256 rather than 512: the sample's two selections cost more than the wider bracket saves
   // (benchmarks/README.md, bm_lifters).
   static constexpr std::size_t kSample = 256;
+  static constexpr std::size_t kLargeSample = 2048;
+  static constexpr std::size_t kLargeSampled = 65536;
 
   // rank_pair over keys `key(i)` in [lo, hi]: the first level histograms them straight from
   // `key`, the keys of the bin holding the ranks are compacted into keys_ for the next levels.

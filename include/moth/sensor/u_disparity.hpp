@@ -30,9 +30,11 @@
 ///    `min_pixels` pixels are dropped.
 ///
 /// The passes run a row at a time in lanes (moth/sensor/impl/u_disparity_kernels.hpp: bins,
-/// the segment pixels packed by a gather of their cells' labels, the back-projection), with
-/// the same float expressions as one pixel at a time, so the results do not depend on the
-/// instruction set.
+/// the segment pixels packed by a gather of their cells' labels, the back-projection, the kept
+/// points), with the same float expressions as one pixel at a time, so the results do not
+/// depend on the instruction set. A float disparity image is read in place (not copied); a
+/// camera that exposes its ray table by rows (`ExposesRayRows`, e.g. `PinholeCamera`) has a
+/// row's rays read in lanes, others one `ray(u, v)` call a pixel: the same rays either way.
 ///
 /// `obstacles(range, camera)` runs this on the whole image (the study's U-disparity alone).
 /// `lift(box, range, camera)` gives one object for a 2D box: with `restrict_to_box` (default) the
@@ -345,7 +347,8 @@ class UDisparityLifter {
       if constexpr (ExposesRayRows<Camera>) {
         // The row's segment pixels and their points in one pass over the camera's rays.
         const float* r = camera.ray_row(v)[m.u0].data();  // x, y, z of each column
-        n = detail::segment_points(bins, cols, labels, row, r, fbf, rseg, rcol, px, py, pz);
+        n = detail::segment_points(bins, cols, skip, labels, row, r, fbf, rseg, rcol, px, py,
+                                   pz);
         if (n == 0) continue;
       } else {
         // The row's segment pixels, packed without a branch; the row's rays; then the packed

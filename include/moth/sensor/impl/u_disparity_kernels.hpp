@@ -15,25 +15,10 @@
 
 namespace moth::detail {
 
-/// Back-projection of packed pixels: for each of the `n` pixels with disparity `d[i]` (pixels)
-/// and ray (rx, ry, rz) = `ray[3i]`, `ray[3i + 1]`, `ray[3i + 2]`, z = `fb` / d and (x, y) =
-/// (rx, ry) · (z / rz). Pixels with d ≤ 0 or rz ≤ 0 get meaningless values (the caller skips
-/// them).
-inline void backproject_row_plain(const float* d, const float* ray, std::size_t n, float fb,
-                                  float* x, float* y, float* z) noexcept {
-  for (std::size_t i = 0; i < n; ++i) {
-    const float zi = fb / d[i];
-    const float sc = zi / ray[3 * i + 2];
-    x[i] = ray[3 * i] * sc;
-    y[i] = ray[3 * i + 1] * sc;
-    z[i] = zi;
-  }
-}
-
 /// Back-projection of packed pixels from a row's rays: for each of the `n` pixels k at column
 /// i = `col[k]`, with disparity `d[i]` (pixels) and ray (`rx[s·i]`, `ry[s·i]`, `rz[s·i]`), s =
 /// `stride` (1 for three arrays, 3 for packed xyz rays), z = `fb` / d and (x, y) = (rx, ry) ·
-/// (z / rz), as `backproject_row_plain`; a pixel without a ray (rz ≤ 0 or NaN) gets `seg[k]` =
+/// (z / rz); a pixel without a ray (rz ≤ 0 or NaN) gets `seg[k]` =
 /// −1. Pixels with d ≤ 0 get meaningless values.
 inline void backproject_packed_plain(const float* d, const float* rx, const float* ry,
                                      const float* rz, int stride, const std::int32_t* col,
@@ -119,23 +104,6 @@ inline void interleave_points_plain(const float* x, const float* y, const float*
 }
 
 #ifdef MOTH_SIMD_AVX2
-MOTH_TARGET_AVX2 inline void backproject_row_avx2(const float* d, const float* ray,
-                                                  std::size_t n, float fb, float* x, float* y,
-                                                  float* z) noexcept {
-  const __m256 vfb = _mm256_set1_ps(fb);
-  const __m256i stride = _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21);
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    const float* r = ray + 3 * i;
-    const __m256 zi = _mm256_div_ps(vfb, _mm256_loadu_ps(d + i));
-    const __m256 sc = _mm256_div_ps(zi, _mm256_i32gather_ps(r + 2, stride, 4));
-    _mm256_storeu_ps(x + i, _mm256_mul_ps(_mm256_i32gather_ps(r, stride, 4), sc));
-    _mm256_storeu_ps(y + i, _mm256_mul_ps(_mm256_i32gather_ps(r + 1, stride, 4), sc));
-    _mm256_storeu_ps(z + i, zi);
-  }
-  backproject_row_plain(d + i, ray + 3 * i, n - i, fb, x + i, y + i, z + i);
-}
-
 MOTH_TARGET_AVX2 inline void backproject_packed_avx2(const float* d, const float* rx,
                                                      const float* ry, const float* rz,
                                                      int stride, const std::int32_t* col,
@@ -182,22 +150,27 @@ MOTH_TARGET_AVX2 inline void deinterleave_rays_avx2(const float* p, __m256& x, _
 // `segment_points_plain`: eight pixels at a time, the labels gathered, every pixel
 // back-projected from contiguous loads, then the segment pixels packed.
 MOTH_TARGET_AVX2 inline std::size_t segment_points_avx2(const std::uint16_t* bins, std::size_t n,
+                                                        std::uint16_t skip,
                                                         const std::int32_t* labels,
                                                         const float* d, const float* xyz,
                                                         float fb, std::int32_t* seg,
                                                         std::int32_t* col, float* x, float* y,
                                                         float* z) noexcept {
   const auto& kPack = pack_lanes();
+  const __m128i vskip = _mm_set1_epi16(static_cast<short>(skip));
   const __m256i vn = _mm256_set1_epi32(static_cast<int>(n));
   const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256i none = _mm256_set1_epi32(-1);
   const __m256 vfb = _mm256_set1_ps(fb);
   std::size_t k = 0, i = 0;
   for (; i + 8 <= n; i += 8) {
-    const __m256i b = _mm256_cvtepu16_epi32(
-        _mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + i)));
+    const __m128i b16 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + i));
+    // Eight invalid or floor pixels (the skip bin, whose labels are all −1): no gather.
+    if (_mm_movemask_epi8(_mm_cmpeq_epi16(b16, vskip)) == 0xFFFF) continue;
+    const __m256i b = _mm256_cvtepu16_epi32(b16);
     const __m256i c = _mm256_add_epi32(iota, _mm256_set1_epi32(static_cast<int>(i)));
-    const __m256i s = _mm256_i32gather_epi32(labels, _mm256_add_epi32(_mm256_mullo_epi32(b, vn), c), 4);
+    const __m256i cell = _mm256_add_epi32(_mm256_mullo_epi32(b, vn), c);
+    const __m256i s = _mm256_i32gather_epi32(labels, cell, 4);
     const __m256 is_seg = _mm256_castsi256_ps(_mm256_cmpgt_epi32(s, none));
     const int any = _mm256_movemask_ps(is_seg);
     if (any == 0) continue;
@@ -323,15 +296,6 @@ MOTH_TARGET_AVX2 inline std::size_t pack_segments_avx2(const std::uint16_t* bins
 }
 #endif
 
-/// `backproject_row_plain` with the fastest kernel available.
-inline void backproject_row(const float* d, const float* ray, std::size_t n, float fb, float* x,
-                            float* y, float* z) noexcept {
-#ifdef MOTH_SIMD_AVX2
-  if (simd_isa_available(SimdIsa::kAvx2)) return backproject_row_avx2(d, ray, n, fb, x, y, z);
-#endif
-  backproject_row_plain(d, ray, n, fb, x, y, z);
-}
-
 /// `backproject_packed_plain` with the fastest kernel available.
 inline void backproject_packed(const float* d, const float* rx, const float* ry, const float* rz,
                                int stride, const std::int32_t* col, std::size_t n, float fb,
@@ -345,14 +309,14 @@ inline void backproject_packed(const float* d, const float* rx, const float* ry,
 }
 
 /// `segment_points_plain` with the fastest kernel available (the row width limit of
-/// `pack_segments`).
-inline std::size_t segment_points(const std::uint16_t* bins, std::size_t n,
+/// `pack_segments`); `skip` is the bin of invalid and floor pixels, whose labels are all −1.
+inline std::size_t segment_points(const std::uint16_t* bins, std::size_t n, std::uint16_t skip,
                                   const std::int32_t* labels, const float* d, const float* xyz,
                                   float fb, std::int32_t* seg, std::int32_t* col, float* x,
                                   float* y, float* z) noexcept {
 #ifdef MOTH_SIMD_AVX2
   if (n < 32768 && simd_isa_available(SimdIsa::kAvx2)) {
-    return segment_points_avx2(bins, n, labels, d, xyz, fb, seg, col, x, y, z);
+    return segment_points_avx2(bins, n, skip, labels, d, xyz, fb, seg, col, x, y, z);
   }
 #endif
   return segment_points_plain(bins, n, labels, d, xyz, fb, seg, col, x, y, z);
