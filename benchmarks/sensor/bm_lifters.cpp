@@ -130,8 +130,9 @@ void BM_MadLift10BoxesU16(benchmark::State& state) {
 }
 BENCHMARK(BM_MadLift10BoxesU16)->Unit(benchmark::kMicrosecond);
 
-// The camera seen only through the CameraModel concept (no `linear_pinhole`): the lifter reads
-// the ray table for every kept pixel, as it does for a distorted lens or a ray map.
+// The camera seen only through the CameraModel concept (no `linear_pinhole`, no `ray_row`): the
+// lifters read the ray table one `ray(u, v)` call a pixel, as MadLifter does for a distorted
+// lens and UDisparityLifter for a camera model without `ray_row`.
 struct RayTableOnly {
   const moth::PinholeCamera* cam;
   [[nodiscard]] int width() const { return cam->width(); }
@@ -189,6 +190,24 @@ BENCHMARK(BM_UDisparityVga)
     ->Args({1, 0})
     ->Args({0, 0})
     ->Unit(benchmark::kMicrosecond);
+
+// BM_UDisparityVga/1/0 through a camera seen only through the CameraModel concept (no
+// `ray_row`): one `ray(u, v)` call a pixel, the path of cameras that do not expose their rays
+// by rows.
+void BM_UDisparityVgaRayCalls(benchmark::State& state) {
+  const Scene& s = scene();
+  const moth::PinholeCamera pinhole(s.k);
+  const RayTableOnly camera{&pinhole};
+  moth::UDisparityLifter lifter(u_params(true, false));
+  const moth::DepthOrDisparity range = moth::DepthOrDisparity::disparity(s.disparity.view(), s.rig);
+  std::size_t found = 0;
+  for (auto _ : state) {
+    found = lifter.obstacles(range, camera).size();
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["obstacles"] = static_cast<double>(found);
+}
+BENCHMARK(BM_UDisparityVgaRayCalls)->Unit(benchmark::kMicrosecond);
 
 // YOLO & U-disparity of the ten boxes (the box's U-disparity, floor from its rows); pixels and
 // points kept, as BoxLiftPipeline uses it.
