@@ -257,7 +257,8 @@ void expect_matches(const moth::LiftResult& r, const ReferenceSegment& ref, bool
   ASSERT_EQ(r.pixels_used, static_cast<int>(ref.pixels.size()));
   // The spread: the shared SoA summary of the reference points in the same order, bit for bit.
   std::vector<float> xs, ys, zs;
-  for (const Eigen::Vector3f& q : ref.points) xs.push_back(q.x()), ys.push_back(q.y()), zs.push_back(q.z());
+  for (const Eigen::Vector3f& q : ref.points)
+    xs.push_back(q.x()), ys.push_back(q.y()), zs.push_back(q.z());
   moth::detail::OrderStatistics select;
   moth::LiftResult summary;
   moth::detail::summarise_soa(xs.data(), ys.data(), zs.data(), xs.size(), select, summary);
@@ -372,23 +373,32 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
     std::vector<std::int32_t> labels((skip + 1u) * n, -1);
     for (std::size_t i = 0; i < n; ++i) {
       const float x = uni(rng);
-      d[i] = x < 0.1f ? 0.0f : x < 0.15f ? kNaN : x < 0.2f ? -2.0f : x < 0.25f ? 45.0f : 39.9f * uni(rng);
+      d[i] = x < 0.1f    ? 0.0f
+             : x < 0.15f ? kNaN
+             : x < 0.2f  ? -2.0f
+             : x < 0.25f ? 45.0f
+                         : 39.9f * uni(rng);
       xyz[3 * i] = uni(rng) - 0.5f, xyz[3 * i + 1] = uni(rng) - 0.5f;
       const float r = uni(rng);
       xyz[3 * i + 2] = r < 0.05f ? 0.0f : r < 0.08f ? kNaN : 0.5f + r;
     }
-    for (std::size_t c = 0; c < skip * n; ++c) labels[c] = uni(rng) < 0.3f ? -1 : static_cast<std::int32_t>(c % 3);
-    if (n % 3 == 0) std::fill(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(n, 16)), 0.0f);
+    for (std::size_t c = 0; c < skip * n; ++c)
+      labels[c] = uni(rng) < 0.3f ? -1 : static_cast<std::int32_t>(c % 3);
+    if (n % 3 == 0)
+      std::fill(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(n, 16)),
+                0.0f);
     std::vector<std::uint16_t> b0(n), b1(n);
     moth::detail::bin_row_plain(d.data(), n, 1.0f, 40.0f, 20.0f, 0.5f, skip, b0.data());
     moth::detail::bin_row_avx2(d.data(), n, 1.0f, 40.0f, 20.0f, 0.5f, skip, b1.data());
     ASSERT_EQ(b0, b1) << "n " << n;
     std::vector<std::int32_t> s0(n + 8), c0(n + 8), s1(n + 8), c1(n + 8);
     std::vector<float> x0(n + 8), y0(n + 8), z0(n + 8), x1(n + 8), y1(n + 8), z1(n + 8);
-    const std::size_t k0 = moth::detail::segment_points_plain(b0.data(), n, labels.data(), d.data(), xyz.data(), 63.0f,
-                                                              s0.data(), c0.data(), x0.data(), y0.data(), z0.data());
-    const std::size_t k1 = moth::detail::segment_points_avx2(b0.data(), n, skip, labels.data(), d.data(), xyz.data(), 63.0f,
-                                                             s1.data(), c1.data(), x1.data(), y1.data(), z1.data());
+    const std::size_t k0 =
+        moth::detail::segment_points_plain(b0.data(), n, labels.data(), d.data(), xyz.data(), 63.0f,
+                                           s0.data(), c0.data(), x0.data(), y0.data(), z0.data());
+    const std::size_t k1 = moth::detail::segment_points_avx2(
+        b0.data(), n, skip, labels.data(), d.data(), xyz.data(), 63.0f, s1.data(), c1.data(),
+        x1.data(), y1.data(), z1.data());
     ASSERT_EQ(k0, k1) << "n " << n;
     for (std::size_t k = 0; k < k0; ++k) {
       ASSERT_EQ(s0[k], s1[k]) << "n " << n << " k " << k;
@@ -398,17 +408,21 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
       ASSERT_EQ(std::bit_cast<std::uint32_t>(z0[k]), std::bit_cast<std::uint32_t>(z1[k]));
     }
     // The ray-call path: packed first, then back-projected from the rays by column.
-    const std::size_t p0 = moth::detail::pack_segments_plain(b0.data(), n, labels.data(), s0.data(), c0.data());
-    const std::size_t p1 = moth::detail::pack_segments_avx2(b0.data(), n, labels.data(), s1.data(), c1.data());
+    const std::size_t p0 =
+        moth::detail::pack_segments_plain(b0.data(), n, labels.data(), s0.data(), c0.data());
+    const std::size_t p1 =
+        moth::detail::pack_segments_avx2(b0.data(), n, labels.data(), s1.data(), c1.data());
     ASSERT_EQ(p0, p1);
     for (std::size_t k = 0; k < p0; ++k) {
       ASSERT_EQ(s0[k], s1[k]);
       ASSERT_EQ(c0[k], c1[k]);
     }
-    moth::detail::backproject_packed_plain(d.data(), xyz.data(), xyz.data() + 1, xyz.data() + 2, 3, c0.data(), p0,
-                                           63.0f, s0.data(), x0.data(), y0.data(), z0.data());
-    moth::detail::backproject_packed_avx2(d.data(), xyz.data(), xyz.data() + 1, xyz.data() + 2, 3, c1.data(), p1,
-                                          63.0f, s1.data(), x1.data(), y1.data(), z1.data());
+    moth::detail::backproject_packed_plain(d.data(), xyz.data(), xyz.data() + 1, xyz.data() + 2, 3,
+                                           c0.data(), p0, 63.0f, s0.data(), x0.data(), y0.data(),
+                                           z0.data());
+    moth::detail::backproject_packed_avx2(d.data(), xyz.data(), xyz.data() + 1, xyz.data() + 2, 3,
+                                          c1.data(), p1, 63.0f, s1.data(), x1.data(), y1.data(),
+                                          z1.data());
     std::size_t kept = 0;
     for (std::size_t k = 0; k < p0; ++k) {
       ASSERT_EQ(s0[k], s1[k]) << "n " << n << " k " << k;
@@ -425,7 +439,8 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
     for (std::size_t k = 0; k < 3 * n; ++k) {
       ASSERT_EQ(std::bit_cast<std::uint32_t>(i0[k]), std::bit_cast<std::uint32_t>(i1[k])) << k;
     }
-    for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(std::bit_cast<std::uint32_t>(i0[3 * k]), std::bit_cast<std::uint32_t>(d[k]));
+    for (std::size_t k = 0; k < n; ++k)
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(i0[3 * k]), std::bit_cast<std::uint32_t>(d[k]));
   }
 #else
   GTEST_SKIP() << "no AVX2 path in this build";

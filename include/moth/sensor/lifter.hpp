@@ -372,8 +372,8 @@ class OrderStatistics {
   /// `kSample` values (`kLargeSample` from `kLargeSampled` on) bracket the median's ranks (the
   /// selection of Floyd and Rivest, "Expected time bounds for selection", 1975); one vectorised
   /// pass counts the values below the bracket and packs those inside it (no histogram), and
-  /// only those are ranked. The bracket is checked: one that misses the ranks (rare; a matter of speed only) falls back to
-  /// `median_by`, so the result is always exact.
+  /// only those are ranked. The bracket is checked: one that misses the ranks (rare; a matter
+  /// of speed only) falls back to `median_by`, so the result is always exact.
   [[nodiscard]] float median_sampled(const float* v, std::size_t n, float lo, float hi,
                                      bool deviation = false, float centre = 0.0f) {
     const auto value = [v, deviation, centre](std::size_t i) {

@@ -347,8 +347,7 @@ class UDisparityLifter {
       if constexpr (ExposesRayRows<Camera>) {
         // The row's segment pixels and their points in one pass over the camera's rays.
         const float* r = camera.ray_row(v)[m.u0].data();  // x, y, z of each column
-        n = detail::segment_points(bins, cols, skip, labels, row, r, fbf, rseg, rcol, px, py,
-                                   pz);
+        n = detail::segment_points(bins, cols, skip, labels, row, r, fbf, rseg, rcol, px, py, pz);
         if (n == 0) continue;
       } else {
         // The row's segment pixels, packed without a branch; the row's rays; then the packed

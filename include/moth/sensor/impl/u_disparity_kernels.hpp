@@ -22,8 +22,8 @@ namespace moth::detail {
 /// −1. Pixels with d ≤ 0 get meaningless values.
 inline void backproject_packed_plain(const float* d, const float* rx, const float* ry,
                                      const float* rz, int stride, const std::int32_t* col,
-                                     std::size_t n, float fb, std::int32_t* seg, float* x,
-                                     float* y, float* z) noexcept {
+                                     std::size_t n, float fb, std::int32_t* seg, float* x, float* y,
+                                     float* z) noexcept {
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t c = static_cast<std::size_t>(col[k]);
     const std::size_t i = c * static_cast<std::size_t>(stride);
@@ -41,9 +41,8 @@ inline void backproject_packed_plain(const float* d, const float* rx, const floa
 /// that is invalid (not in (0, `max_d`): NaN, ≤ 0, too large) or on the floor (|d − `floor_d`|
 /// ≤ `tol`): bin = int(d · `inv_bin`) (at most `skip` − 1, should d · inv_bin round up to the
 /// bin count).
-inline void bin_row_plain(const float* d, std::size_t n, float inv_bin, float max_d,
-                          float floor_d, float tol, std::uint16_t skip,
-                          std::uint16_t* bins) noexcept {
+inline void bin_row_plain(const float* d, std::size_t n, float inv_bin, float max_d, float floor_d,
+                          float tol, std::uint16_t skip, std::uint16_t* bins) noexcept {
   for (std::size_t i = 0; i < n; ++i) {
     const float di = d[i];
     const bool keep = di > 0.0f && di < max_d && !(std::abs(di - floor_d) <= tol);
@@ -75,8 +74,7 @@ inline std::size_t pack_segments_plain(const std::uint16_t* bins, std::size_t n,
 inline std::size_t segment_points_plain(const std::uint16_t* bins, std::size_t n,
                                         const std::int32_t* labels, const float* d,
                                         const float* xyz, float fb, std::int32_t* seg,
-                                        std::int32_t* col, float* x, float* y,
-                                        float* z) noexcept {
+                                        std::int32_t* col, float* x, float* y, float* z) noexcept {
   std::size_t k = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t s = labels[static_cast<std::size_t>(bins[i]) * n + i];
@@ -96,8 +94,8 @@ inline std::size_t segment_points_plain(const std::uint16_t* bins, std::size_t n
 }
 
 /// The `n` points (`x[i]`, `y[i]`, `z[i]`) written as packed x y z triples to `xyz` (3n floats).
-inline void interleave_points_plain(const float* x, const float* y, const float* z,
-                                    std::size_t n, float* xyz) noexcept {
+inline void interleave_points_plain(const float* x, const float* y, const float* z, std::size_t n,
+                                    float* xyz) noexcept {
   for (std::size_t i = 0; i < n; ++i) {
     xyz[3 * i] = x[i], xyz[3 * i + 1] = y[i], xyz[3 * i + 2] = z[i];
   }
@@ -105,10 +103,10 @@ inline void interleave_points_plain(const float* x, const float* y, const float*
 
 #ifdef MOTH_SIMD_AVX2
 MOTH_TARGET_AVX2 inline void backproject_packed_avx2(const float* d, const float* rx,
-                                                     const float* ry, const float* rz,
-                                                     int stride, const std::int32_t* col,
-                                                     std::size_t n, float fb, std::int32_t* seg,
-                                                     float* x, float* y, float* z) noexcept {
+                                                     const float* ry, const float* rz, int stride,
+                                                     const std::int32_t* col, std::size_t n,
+                                                     float fb, std::int32_t* seg, float* x,
+                                                     float* y, float* z) noexcept {
   const __m256 vfb = _mm256_set1_ps(fb);
   const __m256i none = _mm256_set1_epi32(-1);
   const __m256i vs = _mm256_set1_epi32(stride);
@@ -126,20 +124,19 @@ MOTH_TARGET_AVX2 inline void backproject_packed_avx2(const float* d, const float
     const __m256i s = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(seg + k));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(seg + k), _mm256_blendv_epi8(none, s, ok));
   }
-  backproject_packed_plain(d, rx, ry, rz, stride, col + k, n - k, fb, seg + k, x + k, y + k,
-                           z + k);
+  backproject_packed_plain(d, rx, ry, rz, stride, col + k, n - k, fb, seg + k, x + k, y + k, z + k);
 }
 
 // x, y and z of the eight packed rays at `p` (24 floats, x y z x y z ...): the 128-bit
 // quarters of pixels 0–3 and 4–7 side by side, then five shuffles.
 MOTH_TARGET_AVX2 inline void deinterleave_rays_avx2(const float* p, __m256& x, __m256& y,
-                                                   __m256& z) noexcept {
-  const __m256 m03 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p)),
-                                          _mm_loadu_ps(p + 12), 1);
-  const __m256 m14 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 4)),
-                                          _mm_loadu_ps(p + 16), 1);
-  const __m256 m25 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 8)),
-                                          _mm_loadu_ps(p + 20), 1);
+                                                    __m256& z) noexcept {
+  const __m256 m03 =
+      _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p)), _mm_loadu_ps(p + 12), 1);
+  const __m256 m14 =
+      _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 4)), _mm_loadu_ps(p + 16), 1);
+  const __m256 m25 =
+      _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 8)), _mm_loadu_ps(p + 20), 1);
   const __m256 xy = _mm256_shuffle_ps(m14, m25, _MM_SHUFFLE(2, 1, 3, 2));
   const __m256 yz = _mm256_shuffle_ps(m03, m14, _MM_SHUFFLE(1, 0, 2, 1));
   x = _mm256_shuffle_ps(m03, xy, _MM_SHUFFLE(2, 0, 3, 0));
@@ -151,11 +148,10 @@ MOTH_TARGET_AVX2 inline void deinterleave_rays_avx2(const float* p, __m256& x, _
 // back-projected from contiguous loads, then the segment pixels packed.
 MOTH_TARGET_AVX2 inline std::size_t segment_points_avx2(const std::uint16_t* bins, std::size_t n,
                                                         std::uint16_t skip,
-                                                        const std::int32_t* labels,
-                                                        const float* d, const float* xyz,
-                                                        float fb, std::int32_t* seg,
-                                                        std::int32_t* col, float* x, float* y,
-                                                        float* z) noexcept {
+                                                        const std::int32_t* labels, const float* d,
+                                                        const float* xyz, float fb,
+                                                        std::int32_t* seg, std::int32_t* col,
+                                                        float* x, float* y, float* z) noexcept {
   const auto& kPack = pack_lanes();
   const __m128i vskip = _mm_set1_epi16(static_cast<short>(skip));
   const __m256i vn = _mm256_set1_epi32(static_cast<int>(n));
@@ -176,8 +172,8 @@ MOTH_TARGET_AVX2 inline std::size_t segment_points_avx2(const std::uint16_t* bin
     if (any == 0) continue;
     __m256 rx, ry, rz;
     deinterleave_rays_avx2(xyz + 3 * i, rx, ry, rz);
-    const int mask =
-        _mm256_movemask_ps(_mm256_and_ps(is_seg, _mm256_cmp_ps(rz, _mm256_setzero_ps(), _CMP_GT_OQ)));
+    const int mask = _mm256_movemask_ps(
+        _mm256_and_ps(is_seg, _mm256_cmp_ps(rz, _mm256_setzero_ps(), _CMP_GT_OQ)));
     const __m256 zi = _mm256_div_ps(vfb, _mm256_loadu_ps(d + i));
     const __m256 sc = _mm256_div_ps(zi, rz);
     const __m256i perm = _mm256_loadu_si256(
@@ -207,9 +203,8 @@ MOTH_TARGET_AVX2 inline std::size_t segment_points_avx2(const std::uint16_t* bin
 }
 
 // `interleave_points_plain`, eight points at a time: `deinterleave_rays_avx2` backwards.
-MOTH_TARGET_AVX2 inline void interleave_points_avx2(const float* x, const float* y,
-                                                    const float* z, std::size_t n,
-                                                    float* xyz) noexcept {
+MOTH_TARGET_AVX2 inline void interleave_points_avx2(const float* x, const float* y, const float* z,
+                                                    std::size_t n, float* xyz) noexcept {
   std::size_t i = 0;
   for (; i + 8 <= n; i += 8) {
     const __m256 vx = _mm256_loadu_ps(x + i), vy = _mm256_loadu_ps(y + i);
@@ -245,9 +240,9 @@ MOTH_TARGET_AVX2 inline __m256i bin_eight_avx2(const float* p, __m256 vinv, __m2
   return _mm256_blendv_epi8(vskip, b, _mm256_castps_si256(keep));
 }
 
-MOTH_TARGET_AVX2 inline void bin_row_avx2(const float* d, std::size_t n, float inv_bin,
-                                          float max_d, float floor_d, float tol,
-                                          std::uint16_t skip, std::uint16_t* bins) noexcept {
+MOTH_TARGET_AVX2 inline void bin_row_avx2(const float* d, std::size_t n, float inv_bin, float max_d,
+                                          float floor_d, float tol, std::uint16_t skip,
+                                          std::uint16_t* bins) noexcept {
   const __m256 vinv = _mm256_set1_ps(inv_bin), vfloor = _mm256_set1_ps(floor_d);
   const __m256 vmax = _mm256_set1_ps(max_d);
   const __m256 vtol = _mm256_set1_ps(tol);
