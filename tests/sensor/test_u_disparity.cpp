@@ -4,9 +4,11 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -253,6 +255,14 @@ std::vector<ReferenceSegment> reference_segments(const UDisparityLifter& lifter,
 
 void expect_matches(const moth::LiftResult& r, const ReferenceSegment& ref, bool with_pixels) {
   ASSERT_EQ(r.pixels_used, static_cast<int>(ref.pixels.size()));
+  // The spread: the shared SoA summary of the reference points in the same order, bit for bit.
+  std::vector<float> xs, ys, zs;
+  for (const Eigen::Vector3f& q : ref.points)
+    xs.push_back(q.x()), ys.push_back(q.y()), zs.push_back(q.z());
+  moth::detail::OrderStatistics select;
+  moth::LiftResult summary;
+  moth::detail::summarise_soa(xs.data(), ys.data(), zs.data(), xs.size(), select, summary);
+  EXPECT_EQ(r.spread, summary.spread);
   if (with_pixels) {
     ASSERT_EQ(r.pixels, ref.pixels);
     ASSERT_EQ(r.points.size(), ref.points.size());
@@ -272,6 +282,19 @@ void expect_matches(const moth::LiftResult& r, const ReferenceSegment& ref, bool
     EXPECT_EQ(r.box.size[a], h[a] - l[a]) << "axis " << a;
   }
 }
+
+// A camera that offers only the `CameraModel` members (no `ray_row`): the ray-call path.
+struct RaysOnly {
+  const moth::PinholeCamera* cam;
+  [[nodiscard]] int width() const { return cam->width(); }
+  [[nodiscard]] int height() const { return cam->height(); }
+  [[nodiscard]] Eigen::Vector3f ray(int u, int v) const { return cam->ray(u, v); }
+  [[nodiscard]] std::optional<Eigen::Vector2f> project(const Eigen::Vector3f& p) const {
+    return cam->project(p);
+  }
+};
+static_assert(!moth::ExposesRayRows<RaysOnly>);
+static_assert(moth::ExposesRayRows<moth::PinholeCamera>);
 
 // The row-vectorised segment pass against the plain reference on random small scenes: random
 // blobs, noise and dropouts, floor removal on and off, several bin widths; pixels, points,
@@ -311,6 +334,14 @@ TEST(UDisparity, SegmentsMatchThePlainReferenceOnRandomScenes) {
         SCOPED_TRACE(testing::Message() << "trial " << trial << " segment " << k);
         expect_matches(got[k], want[k], keep);
       }
+      // A camera seen through `ray` only (no `ray_row`) takes the other pass-3 path.
+      UDisparityLifter by_ray(p);
+      const std::vector<moth::LiftResult>& other = by_ray.obstacles(range, RaysOnly{&cam});
+      ASSERT_EQ(other.size(), want.size()) << "trial " << trial;
+      for (std::size_t k = 0; k < other.size(); ++k) {
+        SCOPED_TRACE(testing::Message() << "trial " << trial << " segment " << k << ", rays only");
+        expect_matches(other[k], want[k], keep);
+      }
     }
     // YOLO & U-disparity of a random box: the box's biggest segment.
     const double u0 = 140.0 * uni(rng), v0 = 100.0 * uni(rng);
@@ -324,6 +355,118 @@ TEST(UDisparity, SegmentsMatchThePlainReferenceOnRandomScenes) {
     if (lifted) {
       SCOPED_TRACE(testing::Message() << "trial " << trial << " box");
       expect_matches(*lifted, want.front(), true);
+    }
+  }
+}
+
+// The row kernels' lanes against their plain loops, bit for bit, on random rows (every width
+// from 1 to 70, so every tail length; invalid, out-of-range and floor disparities; rays with
+// z ≤ 0 or NaN).
+TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
+#ifdef MOTH_SIMD_AVX2
+  if (!moth::simd_isa_available(moth::SimdIsa::kAvx2)) GTEST_SKIP() << "no AVX2 on this processor";
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  const std::uint16_t skip = 40;
+  for (std::size_t n = 1; n <= 70; ++n) {
+    std::vector<float> d(n), xyz(3 * n);
+    std::vector<std::int32_t> labels((skip + 1u) * n, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const float x = uni(rng);
+      d[i] = x < 0.1f    ? 0.0f
+             : x < 0.15f ? kNaN
+             : x < 0.2f  ? -2.0f
+             : x < 0.25f ? 45.0f
+                         : 39.9f * uni(rng);
+      xyz[3 * i] = uni(rng) - 0.5f, xyz[3 * i + 1] = uni(rng) - 0.5f;
+      const float r = uni(rng);
+      xyz[3 * i + 2] = r < 0.05f ? 0.0f : r < 0.08f ? kNaN : 0.5f + r;
+    }
+    for (std::size_t c = 0; c < skip * n; ++c)
+      labels[c] = uni(rng) < 0.3f ? -1 : static_cast<std::int32_t>(c % 3);
+    if (n % 3 == 0)
+      std::fill(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(n, 16)),
+                0.0f);
+    std::vector<std::uint16_t> b0(n), b1(n);
+    moth::detail::bin_row_plain(d.data(), n, 1.0f, 40.0f, 20.0f, 0.5f, skip, b0.data());
+    moth::detail::bin_row_avx2(d.data(), n, 1.0f, 40.0f, 20.0f, 0.5f, skip, b1.data());
+    ASSERT_EQ(b0, b1) << "n " << n;
+    std::vector<std::int32_t> s0(n + 8), c0(n + 8), s1(n + 8), c1(n + 8);
+    std::vector<float> x0(n + 8), y0(n + 8), z0(n + 8), x1(n + 8), y1(n + 8), z1(n + 8);
+    const std::size_t k0 =
+        moth::detail::segment_points_plain(b0.data(), n, labels.data(), d.data(), xyz.data(), 63.0f,
+                                           s0.data(), c0.data(), x0.data(), y0.data(), z0.data());
+    const std::size_t k1 = moth::detail::segment_points_avx2(
+        b0.data(), n, skip, labels.data(), d.data(), xyz.data(), 63.0f, s1.data(), c1.data(),
+        x1.data(), y1.data(), z1.data());
+    ASSERT_EQ(k0, k1) << "n " << n;
+    for (std::size_t k = 0; k < k0; ++k) {
+      ASSERT_EQ(s0[k], s1[k]) << "n " << n << " k " << k;
+      ASSERT_EQ(c0[k], c1[k]) << "n " << n << " k " << k;
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(x0[k]), std::bit_cast<std::uint32_t>(x1[k]));
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(y0[k]), std::bit_cast<std::uint32_t>(y1[k]));
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(z0[k]), std::bit_cast<std::uint32_t>(z1[k]));
+    }
+    // The ray-call path: packed first, then back-projected from the rays by column.
+    const std::size_t p0 =
+        moth::detail::pack_segments_plain(b0.data(), n, labels.data(), s0.data(), c0.data());
+    const std::size_t p1 =
+        moth::detail::pack_segments_avx2(b0.data(), n, labels.data(), s1.data(), c1.data());
+    ASSERT_EQ(p0, p1);
+    for (std::size_t k = 0; k < p0; ++k) {
+      ASSERT_EQ(s0[k], s1[k]);
+      ASSERT_EQ(c0[k], c1[k]);
+    }
+    moth::detail::backproject_packed_plain(d.data(), xyz.data(), xyz.data() + 1, xyz.data() + 2, 3,
+                                           c0.data(), p0, 63.0f, s0.data(), x0.data(), y0.data(),
+                                           z0.data());
+    moth::detail::backproject_packed_avx2(d.data(), xyz.data(), xyz.data() + 1, xyz.data() + 2, 3,
+                                          c1.data(), p1, 63.0f, s1.data(), x1.data(), y1.data(),
+                                          z1.data());
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < p0; ++k) {
+      ASSERT_EQ(s0[k], s1[k]) << "n " << n << " k " << k;
+      if (s0[k] < 0) continue;
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(x0[k]), std::bit_cast<std::uint32_t>(x1[k]));
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(y0[k]), std::bit_cast<std::uint32_t>(y1[k]));
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(z0[k]), std::bit_cast<std::uint32_t>(z1[k]));
+      ++kept;
+    }
+    ASSERT_EQ(kept, k0);  // the same pixels as the one-pass kernel keeps
+    std::vector<float> i0(3 * n), i1(3 * n);
+    moth::detail::interleave_points_plain(d.data(), xyz.data(), xyz.data() + n, n, i0.data());
+    moth::detail::interleave_points_avx2(d.data(), xyz.data(), xyz.data() + n, n, i1.data());
+    for (std::size_t k = 0; k < 3 * n; ++k) {
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(i0[k]), std::bit_cast<std::uint32_t>(i1[k])) << k;
+    }
+    for (std::size_t k = 0; k < n; ++k)
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(i0[3 * k]), std::bit_cast<std::uint32_t>(d[k]));
+  }
+#else
+  GTEST_SKIP() << "no AVX2 path in this build";
+#endif
+}
+
+// The large-input sample of median_sampled (kLargeSample = 2048 values from kLargeSampled =
+// 65536 on: whole-image segments) against sorting, including orders that defeat the
+// systematic sample (sorted, a period equal to its step: the exact fallback answers).
+TEST(UDisparity, LargeSampleMedianEqualsTheSortedMedian) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  moth::detail::OrderStatistics select;
+  for (const std::size_t n : {std::size_t{65535}, std::size_t{65536}, std::size_t{70001}}) {
+    for (int kind = 0; kind < 4; ++kind) {
+      std::vector<float> v(n);
+      const std::size_t step = n / 2048;
+      for (std::size_t i = 0; i < n; ++i) {
+        v[i] = kind == 0   ? 7.0f + 0.07f * (uni(rng) - 0.5f)
+               : kind == 1 ? static_cast<float>(i) * 0.001f
+               : kind == 2 ? (i % step == step / 2 ? 100.0f : 1.0f + uni(rng))
+                           : std::round(uni(rng) * 5.0f) * 0.25f;
+      }
+      const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+      EXPECT_EQ(select.median_sampled(v.data(), n, *lo, *hi), sorted_median(v))
+          << "n " << n << " kind " << kind;
     }
   }
 }
