@@ -423,49 +423,44 @@ inline void RangeImageGround::label_pixels(int rows, int cols,
   ground.assign(pix.size(), 0);
   const float tan_slope = std::tan(params_.max_slope);
   const float baseline2 = params_.min_baseline * params_.min_baseline;
-  const auto d2 = [](const detail::RangePixel& a, const detail::RangePixel& b) {
-    const float dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-    return dx * dx + dy * dy + dz * dz;
-  };
-  std::vector<std::uint32_t> col_q;         // occupied pixels of one column, bottom up
   std::vector<std::uint32_t> column_ground;  // ground pixels after the column pass, ascending
-  std::vector<float> alpha, smooth, dz, drho;
   detail::PlaneAccumulator all_ground;  // the first plane: every column-pass ground pixel
   [[maybe_unused]] const bool avx2 = simd_isa_available(SimdIsa::kAvx2);
-  col_q.resize(static_cast<std::size_t>(rows));
+  // One column's occupied pixels, bottom up, copied out of the image: their pixel index, their
+  // point (x, y, z; 8 unused floats before index 0 for `baseline_partners`) and ρ. Per column,
+  // `partner` (the lower pixel each angle is measured against), the angles and the column's
+  // ground pixels (indices into the column).
+  const auto n_rows = static_cast<std::size_t>(rows);
+  std::vector<float> column_xyz(3 * (n_rows + 8), 0.0f);
+  float* const cx = column_xyz.data() + 8;
+  float* const cy = cx + n_rows + 8;
+  float* const cz = cy + n_rows + 8;
+  std::vector<float> crho(n_rows), alpha(n_rows), smooth(n_rows), dz(n_rows), drho(n_rows);
+  std::vector<std::uint32_t> col_q(n_rows), partner(n_rows), ground_k(n_rows);
   for (int c = 0; c < cols; ++c) {
     // Row-major: a column's pixels are `cols` apart, but the next column reads the same cache
     // lines, so the rows·64 bytes in use stay in L1. Branch-free: whether a pixel is empty is
     // close to random (dropouts, sky), and a mispredicted branch per pixel cost more.
     std::size_t m = 0;
-    for (int r = 0; r < rows; ++r) {
-      const std::size_t q = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
-                            static_cast<std::size_t>(c);
+    for (std::size_t r = 0; r < n_rows; ++r) {
+      const std::size_t q = r * static_cast<std::size_t>(cols) + static_cast<std::size_t>(c);
+      const detail::RangePixel& p = pix[q];
       col_q[m] = static_cast<std::uint32_t>(q);
-      m += pix[q].rho < std::numeric_limits<float>::infinity() ? 1 : 0;
+      cx[m] = p.x, cy[m] = p.y, cz[m] = p.z, crho[m] = p.rho;
+      m += p.rho < std::numeric_limits<float>::infinity() ? 1 : 0;
     }
     if (m < 2) continue;
-    alpha.resize(m);
-    smooth.resize(m);
-    dz.resize(m);
-    drho.resize(m);
     // α against the nearest lower pixel at least `min_baseline` away: next to the sensor the
     // beams land a few centimetres apart and range noise would dominate the angle.
     // Pixels with no lower pixel that far (the lowest few) take the first full-baseline angle.
-    // The height and range differences first, then their angles eight at a time.
+    // The partners, then the height and range differences, then their angles eight at a time.
+    detail::baseline_partners(cx, cy, cz, m, baseline2, partner.data(), avx2);
     std::size_t first = m;
     for (std::size_t k = 1; k < m; ++k) {
-      const detail::RangePixel& pk = pix[col_q[k]];
-      std::size_t j = k - 1;
-      float dist2 = d2(pk, pix[col_q[j]]);
-      while (j > 0 && dist2 < baseline2) {
-        --j;
-        dist2 = d2(pk, pix[col_q[j]]);
-      }
-      const detail::RangePixel& pj = pix[col_q[j]];
-      dz[k] = std::abs(pk.z - pj.z);
-      drho[k] = std::abs(pk.rho - pj.rho);
-      if (first == m && dist2 >= baseline2) first = k;
+      const std::size_t j = partner[k];
+      dz[k] = std::abs(cz[k] - cz[j]);
+      drho[k] = std::abs(crho[k] - crho[j]);
+      if (first == m && detail::column_d2(cx, cy, cz, k, j) >= baseline2) first = k;
     }
     detail::atan2_positive_batch(dz.data() + 1, drho.data() + 1, alpha.data() + 1, m - 1, avx2);
     if (first == m) first = m - 1;
@@ -479,20 +474,28 @@ inline void RangeImageGround::label_pixels(int rows, int cols,
     for (std::size_t k = std::max<std::size_t>(2, m - 2); k < m; ++k) smooth[k] = alpha[k];
     bool have = false;
     float last_z = 0.0f, last_rho = 0.0f;
+    std::size_t n_ground = 0;
     for (std::size_t k = 0; k < m; ++k) {
       if (!(smooth[k] <= params_.max_slope)) continue;
-      const detail::RangePixel& pk = pix[col_q[k]];
-      if (have && !(std::abs(pk.z - last_z) <=
-                    params_.max_step + tan_slope * std::abs(pk.rho - last_rho))) {
+      if (have && !(std::abs(cz[k] - last_z) <=
+                    params_.max_step + tan_slope * std::abs(crho[k] - last_rho))) {
         continue;
       }
-      ground[col_q[k]] = 1;
-      column_ground.push_back(col_q[k]);
-      all_ground.add(Eigen::Vector3f(pk.x, pk.y, pk.z));
+      ground_k[n_ground++] = static_cast<std::uint32_t>(k);
       have = true;
-      last_z = pk.z;
-      last_rho = pk.rho;
+      last_z = cz[k];
+      last_rho = crho[k];
     }
+    // The column's ground into the first plane's sums, in the same order as one at a time.
+    for (std::size_t g = 0; g < n_ground; ++g) {
+      const std::uint32_t q = col_q[ground_k[g]];
+      ground[q] = 1;
+      column_ground.push_back(q);
+    }
+    all_ground.add_each(n_ground, [&](std::size_t g) {
+      const std::uint32_t k = ground_k[g];
+      return Eigen::Vector3f(cx[k], cy[k], cz[k]);
+    });
   }
   // Flat tops pass the slope test; a plane through the column-pass ground, refitted once on
   // its points within the gate, removes them. The plane reported is fitted to the final ground.

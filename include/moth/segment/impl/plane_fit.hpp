@@ -25,6 +25,24 @@ class PlaneAccumulator {
     sxx_ += x * x, sxy_ += x * y, sxz_ += x * z, syy_ += y * y, syz_ += y * z, szz_ += z * z;
     ++n_;
   }
+  /// `add(point(k))` for k = 0 … count − 1 in order (the same sums, bit for bit), with the
+  /// sums held in locals through the loop: a loop of `add` calls between opaque calls keeps
+  /// them in memory, one load–add–store chain per point.
+  template <class PointAt>
+  void add_each(std::size_t count, PointAt&& point) {
+    double sx = sx_, sy = sy_, sz = sz_, sxx = sxx_, sxy = sxy_, sxz = sxz_, syy = syy_,
+           syz = syz_, szz = szz_;
+    const double rx = ref_.x(), ry = ref_.y(), rz = ref_.z();
+    for (std::size_t k = 0; k < count; ++k) {
+      const Eigen::Vector3f p = point(k);
+      const double x = p.x() - rx, y = p.y() - ry, z = p.z() - rz;
+      sx += x, sy += y, sz += z;
+      sxx += x * x, sxy += x * y, sxz += x * z, syy += y * y, syz += y * z, szz += z * z;
+    }
+    sx_ = sx, sy_ = sy, sz_ = sz, sxx_ = sxx, sxy_ = sxy, sxz_ = sxz, syy_ = syy, syz_ = syz,
+    szz_ = szz;
+    n_ += count;
+  }
   [[nodiscard]] std::size_t count() const noexcept { return n_; }
   /// The plane minimising the sum of squared orthogonal distances (normal = eigenvector of the
   /// smallest eigenvalue of the scatter matrix), oriented up; nullopt for fewer than 3 points

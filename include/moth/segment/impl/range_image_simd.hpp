@@ -160,6 +160,70 @@ MOTH_TARGET_AVX2 inline std::uint32_t range2_packed_avx2(const float* xyz, float
 }
 #endif
 
+/// Squared distance between points k and j of a column in structure-of-arrays form, summed as
+/// (dx² + dy²) + dz², dx = x[k] − x[j] (the order of `RangeImageGround`'s column pass).
+[[nodiscard]] inline float column_d2(const float* x, const float* y, const float* z,
+                                     std::size_t k, std::size_t j) {
+  const float dx = x[k] - x[j], dy = y[k] - y[j], dz = z[k] - z[j];
+  return dx * dx + dy * dy + dz * dz;
+}
+
+/// The baseline partners of a column's points (`RangeImageGround`'s slope angles): for
+/// k = 1 … m − 1, `partner[k]` = the largest j in [1, k − 1] with !(d2(k, j) < b2), else 0 —
+/// what the walk `j = k − 1; while (j > 0 && d2(k, j) < b2) --j;` stops at. `x`, `y`, `z`: the
+/// column's points bottom up (d2 as `column_d2`); the arrays must have 8 readable floats
+/// before index 0 (their values unused). The walk's length varies from pixel to pixel (one
+/// step far from the sensor, several next to it), so in scalar code its exit branch is
+/// mispredicted often; eight candidates at a time (AVX2) need no branch per step.
+inline void baseline_partners(const float* x, const float* y, const float* z, std::size_t m,
+                              float b2, std::uint32_t* partner, bool avx2);
+
+#ifdef MOTH_SIMD_AVX2
+MOTH_TARGET_AVX2 inline void baseline_partners_avx2(const float* x, const float* y,
+                                                    const float* z, std::size_t m, float b2,
+                                                    std::uint32_t* partner) {
+  const __m256 vb2 = _mm256_set1_ps(b2);
+  for (std::size_t k = 1; k < m; ++k) {
+    const __m256 xk = _mm256_set1_ps(x[k]), yk = _mm256_set1_ps(y[k]), zk = _mm256_set1_ps(z[k]);
+    // Lanes l = 0 … 7 hold the candidates j = base + l; the walk wants the highest j ≥ 1 that
+    // is not nearer than the baseline.
+    auto base = static_cast<std::ptrdiff_t>(k) - 8;
+    std::uint32_t j = 0;
+    for (;;) {
+      const __m256 dx = _mm256_sub_ps(xk, _mm256_loadu_ps(x + base));
+      const __m256 dy = _mm256_sub_ps(yk, _mm256_loadu_ps(y + base));
+      const __m256 dz = _mm256_sub_ps(zk, _mm256_loadu_ps(z + base));
+      const __m256 d2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)),
+                                      _mm256_mul_ps(dz, dz));
+      auto hit = static_cast<std::uint32_t>(_mm256_movemask_ps(_mm256_cmp_ps(d2, vb2, _CMP_NLT_UQ)));
+      if (base < 1) hit &= ~((1u << static_cast<unsigned>(1 - base)) - 1u);  // j ≥ 1 only
+      if (hit != 0) {
+        j = static_cast<std::uint32_t>(base + 31 - __builtin_clz(hit));
+        break;
+      }
+      if (base <= 1) break;  // no j in [1, k − 1]: the walk ends at 0
+      base -= 8;
+    }
+    partner[k] = j;
+  }
+}
+#endif
+
+inline void baseline_partners(const float* x, const float* y, const float* z, std::size_t m,
+                              float b2, std::uint32_t* partner, [[maybe_unused]] bool avx2) {
+#ifdef MOTH_SIMD_AVX2
+  if (avx2) {
+    baseline_partners_avx2(x, y, z, m, b2, partner);
+    return;
+  }
+#endif
+  for (std::size_t k = 1; k < m; ++k) {
+    std::size_t j = k - 1;
+    while (j > 0 && column_d2(x, y, z, k, j) < b2) --j;
+    partner[k] = static_cast<std::uint32_t>(j);
+  }
+}
+
 /// out[k] = fast_atan2_positive(y[k], x[k]) for k < m (y, x ≥ 0 and finite); eight at a time
 /// when `avx2`.
 inline void atan2_positive_batch(const float* y, const float* x, float* out, std::size_t m,
