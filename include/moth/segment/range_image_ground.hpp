@@ -264,9 +264,10 @@ class RangeImageGround {
   template <PointCloud C>
   [[nodiscard]] GroundSegmentation estimate_unorganised(const C& cloud, RangeImage* image) const;
   /// The column pass and plane gate on the working image (`pix`: rows·cols, row-major like
-  /// `RangeImage`); sets `ground` (per pixel) and `out.plane`.
+  /// `RangeImage`); sets `ground_z` (rows·cols + 1: a ground pixel's height z, m, NaN for the
+  /// others and for the last entry, a sentinel for points outside the image) and `out.plane`.
   void label_pixels(int rows, int cols, const std::vector<detail::RangePixel>& pix,
-                    std::vector<std::uint8_t>& ground, GroundSegmentation& out) const;
+                    std::vector<float>& ground_z, GroundSegmentation& out) const;
 
   RangeImageGroundParams params_{};
   detail::BeamRows beam_rows_{};
@@ -331,20 +332,32 @@ GroundSegmentation RangeImageGround::estimate_unorganised(const C& cloud,
       if (rho < pix[q].rho) pix[q] = {b.x[k], b.y[k], b.z[k], rho}, owner[q] = static_cast<std::int32_t>(i);
     }
   }
-  std::vector<std::uint8_t> ground;
-  label_pixels(rows, cols, pix, ground, out);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t q = point_q[i];
-    if (q < 0) continue;
-    const auto uq = static_cast<std::size_t>(q);
-    std::uint8_t g = ground[uq];
-    if (g != 0 && static_cast<std::size_t>(owner[uq]) != i) {
-      const float z = traits::point(cloud, i).z();
-      g = std::abs(z - pix[uq].z) <= params_.max_step ? 1 : 0;
+  std::vector<float> ground_z;
+  label_pixels(rows, cols, pix, ground_z, out);
+  // A point is ground when its pixel is and it is within max_step of the pixel's point in
+  // height (the pixel's own point trivially: max_step ≥ 0). Branch-free: points outside the
+  // image (−1) read the NaN sentinel past the last pixel.
+  const auto sentinel = static_cast<std::uint32_t>(n_pix);
+  const float max_step = params_.max_step;
+  std::size_t ground_points = 0;
+  std::size_t i_first = 0;
+#ifdef MOTH_SIMD_AVX2
+  if constexpr (std::is_same_v<C, Cloud3f>) {
+    if (avx2 && n >= 8) {
+      i_first = n - n % 8;
+      ground_points = detail::ground_writeback_avx2(cloud.front().data(), point_q.data(),
+                                                    ground_z.data(), sentinel, max_step,
+                                                    out.is_ground.data(), i_first);
     }
-    out.is_ground[i] = g;
-    out.ground_points += g;
   }
+#endif
+  for (std::size_t i = i_first; i < n; ++i) {
+    const std::uint32_t q = std::min(static_cast<std::uint32_t>(point_q[i]), sentinel);
+    const std::uint8_t g = std::abs(traits::point(cloud, i).z() - ground_z[q]) <= max_step ? 1 : 0;
+    out.is_ground[i] = g;
+    ground_points += g;
+  }
+  out.ground_points = ground_points;
   if (out.ground_points < 3) out.plane.reset();
   if (image != nullptr) {
     image->rows = rows;
@@ -393,10 +406,10 @@ GroundSegmentation RangeImageGround::estimate(const C& cloud, const RangeImage& 
       owner[q] = i;
     }
   }
-  std::vector<std::uint8_t> ground;
-  label_pixels(rows, cols, pix, ground, out);
+  std::vector<float> ground_z;
+  label_pixels(rows, cols, pix, ground_z, out);
   for (std::size_t q = 0; q < n_pix; ++q) {
-    if (ground[q]) out.is_ground[static_cast<std::size_t>(owner[q])] = 1;
+    if (ground_z[q] == ground_z[q]) out.is_ground[static_cast<std::size_t>(owner[q])] = 1;
   }
   if (!image.point_pixel.empty()) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -407,8 +420,7 @@ GroundSegmentation RangeImageGround::estimate(const C& cloud, const RangeImage& 
       const Eigen::Vector3f p = traits::point(cloud, i);
       if (!p.allFinite()) continue;
       const auto q = static_cast<std::size_t>(px);
-      out.is_ground[i] =
-          (ground[q] && std::abs(p.z() - pix[q].z) <= params_.max_step) ? 1 : 0;
+      out.is_ground[i] = std::abs(p.z() - ground_z[q]) <= params_.max_step ? 1 : 0;
     }
   }
   for (std::size_t i = 0; i < n; ++i) out.ground_points += out.is_ground[i];
@@ -418,9 +430,9 @@ GroundSegmentation RangeImageGround::estimate(const C& cloud, const RangeImage& 
 
 inline void RangeImageGround::label_pixels(int rows, int cols,
                                            const std::vector<detail::RangePixel>& pix,
-                                           std::vector<std::uint8_t>& ground,
+                                           std::vector<float>& ground_z,
                                            GroundSegmentation& out) const {
-  ground.assign(pix.size(), 0);
+  ground_z.assign(pix.size() + 1, std::numeric_limits<float>::quiet_NaN());
   const float tan_slope = std::tan(params_.max_slope);
   const float baseline2 = params_.min_baseline * params_.min_baseline;
   std::vector<std::uint32_t> column_ground;  // ground pixels after the column pass, ascending
@@ -489,7 +501,7 @@ inline void RangeImageGround::label_pixels(int rows, int cols,
     // The column's ground into the first plane's sums, in the same order as one at a time.
     for (std::size_t g = 0; g < n_ground; ++g) {
       const std::uint32_t q = col_q[ground_k[g]];
-      ground[q] = 1;
+      ground_z[q] = cz[ground_k[g]];
       column_ground.push_back(q);
     }
     all_ground.add_each(n_ground, [&](std::size_t g) {
@@ -519,7 +531,7 @@ inline void RangeImageGround::label_pixels(int rows, int cols,
     for (const std::uint32_t q : column_ground) {
       const Eigen::Vector3f p = point_of(q);
       if (!(std::abs(plane->signed_distance(p)) <= params_.plane_gate)) {
-        ground[q] = 0;
+        ground_z[q] = std::numeric_limits<float>::quiet_NaN();
         continue;
       }
       final_ground.add(p);

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "moth/core/simd.hpp"
@@ -137,6 +138,40 @@ MOTH_TARGET_AVX2 inline void project_packed_avx2(const float* xyz, ProjectionBlo
   _mm256_store_ps(b.y, y);
   _mm256_store_ps(b.z, z);
   project_xyz_avx2(x, y, z, b, col_scale, cols);
+}
+#endif
+
+#ifdef MOTH_SIMD_AVX2
+/// `RangeImageGround`'s write-back, eight points at a time, for the first `n` (a multiple of 8)
+/// points of a `Cloud3f` (`xyz`: x y z x y z …): `is_ground[i]` = 1 when
+/// |z_i − ground_z[min(point_q[i], sentinel)]| ≤ max_step (NaN: not ground), else 0. Returns
+/// the number of ground points. The same float operations as the scalar loop.
+MOTH_TARGET_AVX2 inline std::size_t ground_writeback_avx2(const float* xyz,
+                                                          const std::int32_t* point_q,
+                                                          const float* ground_z,
+                                                          std::uint32_t sentinel, float max_step,
+                                                          std::uint8_t* is_ground, std::size_t n) {
+  const __m256i zidx = _mm256_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23);
+  const __m256i vsent = _mm256_set1_epi32(static_cast<int>(sentinel));
+  const __m256 sign = _mm256_set1_ps(-0.0f), step = _mm256_set1_ps(max_step);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; i += 8) {
+    const __m256i q = _mm256_min_epu32(
+        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(point_q + i)), vsent);
+    const __m256 gz = _mm256_i32gather_ps(ground_z, q, 4);
+    const __m256 z = _mm256_i32gather_ps(xyz + 3 * i, zidx, 4);
+    const __m256 d = _mm256_andnot_ps(sign, _mm256_sub_ps(z, gz));
+    const __m256 le = _mm256_cmp_ps(d, step, _CMP_LE_OQ);
+    // 0/1 per lane, packed to bytes: each 128-bit half keeps its four in its low 32 bits.
+    const __m256i one = _mm256_srli_epi32(_mm256_castps_si256(le), 31);
+    const __m256i p8 = _mm256_packs_epi16(_mm256_packs_epi32(one, one), _mm256_setzero_si256());
+    const auto lo = static_cast<std::uint32_t>(_mm256_cvtsi256_si32(p8));
+    const auto hi = static_cast<std::uint32_t>(_mm256_extract_epi32(p8, 4));
+    std::memcpy(is_ground + i, &lo, 4);
+    std::memcpy(is_ground + i + 4, &hi, 4);
+    count += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(le))));
+  }
+  return count;
 }
 #endif
 
