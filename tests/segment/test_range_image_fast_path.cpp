@@ -344,7 +344,8 @@ TEST(RangeImageFastPath, SimulatedAndKittiScansEqualTheReferences) {
 
 // The AVX2 kernels give the floats of the one-at-a-time code, lane by lane: projection (ρ, z/ρ,
 // column, finiteness), squared ranges and slope angles, on random points and the edge cases
-// (axes, origin, ±0, equal |x| = |y|, NaN and ±inf).
+// (axes, origin, ±0, equal |x| = |y|, NaN and ±inf); the baseline partners of a column and the
+// ground write-back give what the scalar loops give.
 TEST(RangeImageFastPath, SimdKernelsEqualTheScalarCode) {
   if (!moth::simd_isa_available(moth::SimdIsa::kAvx2)) GTEST_SKIP() << "no AVX2 on this processor";
 #ifdef MOTH_SIMD_AVX2
@@ -389,6 +390,48 @@ TEST(RangeImageFastPath, SimdKernelsEqualTheScalarCode) {
     moth::detail::atan2_positive_batch(y.data(), x.data(), s.data(), y.size(), false);
     moth::detail::atan2_positive_batch(y.data(), x.data(), v.data(), y.size(), true);
     for (std::size_t k = 0; k < y.size(); ++k) EXPECT_TRUE(same(s[k], v[k])) << y[k] << " " << x[k];
+    // Baseline partners of a column: the walk and the lanes agree, on columns of 1 to 64
+    // points (windows of eight, more than one window), duplicated points, spacings around b2.
+    {
+      const std::size_t m = 1 + static_cast<std::size_t>(round) % 64;
+      std::vector<float> cx(m + 8), cy(m + 8), cz(m + 8);
+      std::uniform_real_distribution<float> step(0.0f, 0.12f);
+      float h = 0.0f;
+      for (std::size_t k = 0; k < m; ++k) {
+        if (k == 0 || rng() % 5 != 0) h += step(rng);  // else a duplicate of the point below
+        cx[8 + k] = h, cy[8 + k] = 0.5f * h, cz[8 + k] = (round % 3 == 0) ? 0.0f : -h;
+      }
+      std::vector<std::uint32_t> ps(m, 7u), pv(m, 7u);
+      const float b2 = round % 4 == 0 ? 0.0f : round % 4 == 1 ? 1.0f : 0.0625f;  // 1: walks past 8
+      moth::detail::baseline_partners(cx.data() + 8, cy.data() + 8, cz.data() + 8, m, b2, ps.data(), false);
+      moth::detail::baseline_partners(cx.data() + 8, cy.data() + 8, cz.data() + 8, m, b2, pv.data(), true);
+      EXPECT_EQ(ps, pv) << "column of " << m;
+    }
+    // The ground write-back: heights against the pixels' ground heights (NaN: not ground),
+    // pixels −1 and past the image reading the sentinel.
+    {
+      std::vector<float> gz(65, std::numeric_limits<float>::quiet_NaN());
+      for (std::size_t q = 0; q + 1 < gz.size(); ++q)
+        if (rng() % 3 != 0) gz[q] = u(rng) * 0.01f;
+      Cloud3f pts(24);
+      std::vector<std::int32_t> pq(pts.size());
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        pts[i] = Eigen::Vector3f(u(rng), u(rng), u(rng) * 0.01f);
+        pq[i] = static_cast<std::int32_t>(rng() % 70) - 3;  // some −1…−3 and ≥ 64
+        if (pq[i] >= 0 && pq[i] < 64 && rng() % 4 == 0) pts[i].z() = gz[static_cast<std::size_t>(pq[i])];
+      }
+      std::vector<std::uint8_t> lanes(pts.size(), 9);
+      const std::size_t count = moth::detail::ground_writeback_avx2(
+          pts.front().data(), pq.data(), gz.data(), 64u, 0.2f, lanes.data(), pts.size());
+      std::size_t expected = 0;
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        const std::uint32_t q = std::min(static_cast<std::uint32_t>(pq[i]), 64u);
+        const std::uint8_t g = std::abs(pts[i].z() - gz[q]) <= 0.2f ? 1 : 0;
+        EXPECT_EQ(lanes[i], g) << i;
+        expected += g;
+      }
+      EXPECT_EQ(count, expected);
+    }
   }
 #endif
 }
