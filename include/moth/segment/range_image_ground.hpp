@@ -264,9 +264,10 @@ class RangeImageGround {
   template <PointCloud C>
   [[nodiscard]] GroundSegmentation estimate_unorganised(const C& cloud, RangeImage* image) const;
   /// The column pass and plane gate on the working image (`pix`: rows·cols, row-major like
-  /// `RangeImage`); sets `ground` (per pixel) and `out.plane`.
+  /// `RangeImage`); sets `ground_z` (rows·cols + 1: a ground pixel's height z, m, NaN for the
+  /// others and for the last entry, a sentinel for points outside the image) and `out.plane`.
   void label_pixels(int rows, int cols, const std::vector<detail::RangePixel>& pix,
-                    std::vector<std::uint8_t>& ground, GroundSegmentation& out) const;
+                    std::vector<float>& ground_z, GroundSegmentation& out) const;
 
   RangeImageGroundParams params_{};
   detail::BeamRows beam_rows_{};
@@ -331,20 +332,32 @@ GroundSegmentation RangeImageGround::estimate_unorganised(const C& cloud,
       if (rho < pix[q].rho) pix[q] = {b.x[k], b.y[k], b.z[k], rho}, owner[q] = static_cast<std::int32_t>(i);
     }
   }
-  std::vector<std::uint8_t> ground;
-  label_pixels(rows, cols, pix, ground, out);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t q = point_q[i];
-    if (q < 0) continue;
-    const auto uq = static_cast<std::size_t>(q);
-    std::uint8_t g = ground[uq];
-    if (g != 0 && static_cast<std::size_t>(owner[uq]) != i) {
-      const float z = traits::point(cloud, i).z();
-      g = std::abs(z - pix[uq].z) <= params_.max_step ? 1 : 0;
+  std::vector<float> ground_z;
+  label_pixels(rows, cols, pix, ground_z, out);
+  // A point is ground when its pixel is and it is within max_step of the pixel's point in
+  // height (the pixel's own point trivially: max_step ≥ 0). Branch-free: points outside the
+  // image (−1) read the NaN sentinel past the last pixel.
+  const auto sentinel = static_cast<std::uint32_t>(n_pix);
+  const float max_step = params_.max_step;
+  std::size_t ground_points = 0;
+  std::size_t i_first = 0;
+#ifdef MOTH_SIMD_AVX2
+  if constexpr (std::is_same_v<C, Cloud3f>) {
+    if (avx2 && n >= 8) {
+      i_first = n - n % 8;
+      ground_points = detail::ground_writeback_avx2(cloud.front().data(), point_q.data(),
+                                                    ground_z.data(), sentinel, max_step,
+                                                    out.is_ground.data(), i_first);
     }
-    out.is_ground[i] = g;
-    out.ground_points += g;
   }
+#endif
+  for (std::size_t i = i_first; i < n; ++i) {
+    const std::uint32_t q = std::min(static_cast<std::uint32_t>(point_q[i]), sentinel);
+    const std::uint8_t g = std::abs(traits::point(cloud, i).z() - ground_z[q]) <= max_step ? 1 : 0;
+    out.is_ground[i] = g;
+    ground_points += g;
+  }
+  out.ground_points = ground_points;
   if (out.ground_points < 3) out.plane.reset();
   if (image != nullptr) {
     image->rows = rows;
@@ -393,10 +406,10 @@ GroundSegmentation RangeImageGround::estimate(const C& cloud, const RangeImage& 
       owner[q] = i;
     }
   }
-  std::vector<std::uint8_t> ground;
-  label_pixels(rows, cols, pix, ground, out);
+  std::vector<float> ground_z;
+  label_pixels(rows, cols, pix, ground_z, out);
   for (std::size_t q = 0; q < n_pix; ++q) {
-    if (ground[q]) out.is_ground[static_cast<std::size_t>(owner[q])] = 1;
+    if (ground_z[q] == ground_z[q]) out.is_ground[static_cast<std::size_t>(owner[q])] = 1;
   }
   if (!image.point_pixel.empty()) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -407,8 +420,7 @@ GroundSegmentation RangeImageGround::estimate(const C& cloud, const RangeImage& 
       const Eigen::Vector3f p = traits::point(cloud, i);
       if (!p.allFinite()) continue;
       const auto q = static_cast<std::size_t>(px);
-      out.is_ground[i] =
-          (ground[q] && std::abs(p.z() - pix[q].z) <= params_.max_step) ? 1 : 0;
+      out.is_ground[i] = std::abs(p.z() - ground_z[q]) <= params_.max_step ? 1 : 0;
     }
   }
   for (std::size_t i = 0; i < n; ++i) out.ground_points += out.is_ground[i];
@@ -418,54 +430,49 @@ GroundSegmentation RangeImageGround::estimate(const C& cloud, const RangeImage& 
 
 inline void RangeImageGround::label_pixels(int rows, int cols,
                                            const std::vector<detail::RangePixel>& pix,
-                                           std::vector<std::uint8_t>& ground,
+                                           std::vector<float>& ground_z,
                                            GroundSegmentation& out) const {
-  ground.assign(pix.size(), 0);
+  ground_z.assign(pix.size() + 1, std::numeric_limits<float>::quiet_NaN());
   const float tan_slope = std::tan(params_.max_slope);
   const float baseline2 = params_.min_baseline * params_.min_baseline;
-  const auto d2 = [](const detail::RangePixel& a, const detail::RangePixel& b) {
-    const float dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-    return dx * dx + dy * dy + dz * dz;
-  };
-  std::vector<std::uint32_t> col_q;         // occupied pixels of one column, bottom up
   std::vector<std::uint32_t> column_ground;  // ground pixels after the column pass, ascending
-  std::vector<float> alpha, smooth, dz, drho;
   detail::PlaneAccumulator all_ground;  // the first plane: every column-pass ground pixel
   [[maybe_unused]] const bool avx2 = simd_isa_available(SimdIsa::kAvx2);
-  col_q.resize(static_cast<std::size_t>(rows));
+  // One column's occupied pixels, bottom up, copied out of the image: their pixel index, their
+  // point (x, y, z; 8 unused floats before index 0 for `baseline_partners`) and ρ. Per column,
+  // `partner` (the lower pixel each angle is measured against), the angles and the column's
+  // ground pixels (indices into the column).
+  const auto n_rows = static_cast<std::size_t>(rows);
+  std::vector<float> column_xyz(3 * (n_rows + 8), 0.0f);
+  float* const cx = column_xyz.data() + 8;
+  float* const cy = cx + n_rows + 8;
+  float* const cz = cy + n_rows + 8;
+  std::vector<float> crho(n_rows), alpha(n_rows), smooth(n_rows), dz(n_rows), drho(n_rows);
+  std::vector<std::uint32_t> col_q(n_rows), partner(n_rows), ground_k(n_rows);
   for (int c = 0; c < cols; ++c) {
     // Row-major: a column's pixels are `cols` apart, but the next column reads the same cache
     // lines, so the rows·64 bytes in use stay in L1. Branch-free: whether a pixel is empty is
     // close to random (dropouts, sky), and a mispredicted branch per pixel cost more.
     std::size_t m = 0;
-    for (int r = 0; r < rows; ++r) {
-      const std::size_t q = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
-                            static_cast<std::size_t>(c);
+    for (std::size_t r = 0; r < n_rows; ++r) {
+      const std::size_t q = r * static_cast<std::size_t>(cols) + static_cast<std::size_t>(c);
+      const detail::RangePixel& p = pix[q];
       col_q[m] = static_cast<std::uint32_t>(q);
-      m += pix[q].rho < std::numeric_limits<float>::infinity() ? 1 : 0;
+      cx[m] = p.x, cy[m] = p.y, cz[m] = p.z, crho[m] = p.rho;
+      m += p.rho < std::numeric_limits<float>::infinity() ? 1 : 0;
     }
     if (m < 2) continue;
-    alpha.resize(m);
-    smooth.resize(m);
-    dz.resize(m);
-    drho.resize(m);
     // α against the nearest lower pixel at least `min_baseline` away: next to the sensor the
     // beams land a few centimetres apart and range noise would dominate the angle.
     // Pixels with no lower pixel that far (the lowest few) take the first full-baseline angle.
-    // The height and range differences first, then their angles eight at a time.
+    // The partners, then the height and range differences, then their angles eight at a time.
+    detail::baseline_partners(cx, cy, cz, m, baseline2, partner.data(), avx2);
     std::size_t first = m;
     for (std::size_t k = 1; k < m; ++k) {
-      const detail::RangePixel& pk = pix[col_q[k]];
-      std::size_t j = k - 1;
-      float dist2 = d2(pk, pix[col_q[j]]);
-      while (j > 0 && dist2 < baseline2) {
-        --j;
-        dist2 = d2(pk, pix[col_q[j]]);
-      }
-      const detail::RangePixel& pj = pix[col_q[j]];
-      dz[k] = std::abs(pk.z - pj.z);
-      drho[k] = std::abs(pk.rho - pj.rho);
-      if (first == m && dist2 >= baseline2) first = k;
+      const std::size_t j = partner[k];
+      dz[k] = std::abs(cz[k] - cz[j]);
+      drho[k] = std::abs(crho[k] - crho[j]);
+      if (first == m && detail::column_d2(cx, cy, cz, k, j) >= baseline2) first = k;
     }
     detail::atan2_positive_batch(dz.data() + 1, drho.data() + 1, alpha.data() + 1, m - 1, avx2);
     if (first == m) first = m - 1;
@@ -479,20 +486,28 @@ inline void RangeImageGround::label_pixels(int rows, int cols,
     for (std::size_t k = std::max<std::size_t>(2, m - 2); k < m; ++k) smooth[k] = alpha[k];
     bool have = false;
     float last_z = 0.0f, last_rho = 0.0f;
+    std::size_t n_ground = 0;
     for (std::size_t k = 0; k < m; ++k) {
       if (!(smooth[k] <= params_.max_slope)) continue;
-      const detail::RangePixel& pk = pix[col_q[k]];
-      if (have && !(std::abs(pk.z - last_z) <=
-                    params_.max_step + tan_slope * std::abs(pk.rho - last_rho))) {
+      if (have && !(std::abs(cz[k] - last_z) <=
+                    params_.max_step + tan_slope * std::abs(crho[k] - last_rho))) {
         continue;
       }
-      ground[col_q[k]] = 1;
-      column_ground.push_back(col_q[k]);
-      all_ground.add(Eigen::Vector3f(pk.x, pk.y, pk.z));
+      ground_k[n_ground++] = static_cast<std::uint32_t>(k);
       have = true;
-      last_z = pk.z;
-      last_rho = pk.rho;
+      last_z = cz[k];
+      last_rho = crho[k];
     }
+    // The column's ground into the first plane's sums, in the same order as one at a time.
+    for (std::size_t g = 0; g < n_ground; ++g) {
+      const std::uint32_t q = col_q[ground_k[g]];
+      ground_z[q] = cz[ground_k[g]];
+      column_ground.push_back(q);
+    }
+    all_ground.add_each(n_ground, [&](std::size_t g) {
+      const std::uint32_t k = ground_k[g];
+      return Eigen::Vector3f(cx[k], cy[k], cz[k]);
+    });
   }
   // Flat tops pass the slope test; a plane through the column-pass ground, refitted once on
   // its points within the gate, removes them. The plane reported is fitted to the final ground.
@@ -516,7 +531,7 @@ inline void RangeImageGround::label_pixels(int rows, int cols,
     for (const std::uint32_t q : column_ground) {
       const Eigen::Vector3f p = point_of(q);
       if (!(std::abs(plane->signed_distance(p)) <= params_.plane_gate)) {
-        ground[q] = 0;
+        ground_z[q] = std::numeric_limits<float>::quiet_NaN();
         continue;
       }
       final_ground.add(p);
