@@ -74,9 +74,10 @@ inline std::size_t pack_segments_plain(const std::uint16_t* bins, std::size_t n,
 inline std::size_t segment_points_plain(const std::uint16_t* bins, std::size_t n,
                                         const std::int32_t* labels, const float* d,
                                         const float* xyz, float fb, std::int32_t* seg,
-                                        std::int32_t* col, float* x, float* y, float* z) noexcept {
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+                                        std::int32_t* col, float* x, float* y, float* z,
+                                        std::size_t first = 0, std::size_t k = 0) noexcept {
+  // `first`, `k`: start at column `first` with `k` pixels already written (a lane kernel's tail).
+  for (std::size_t i = first; i < n; ++i) {
     const std::int32_t s = labels[static_cast<std::size_t>(bins[i]) * n + i];
     if (s < 0) continue;
     const float zi = fb / d[i];
@@ -185,21 +186,7 @@ MOTH_TARGET_AVX2 inline std::size_t segment_points_avx2(const std::uint16_t* bin
     _mm256_storeu_ps(z + k, _mm256_permutevar8x32_ps(zi, perm));
     k += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(mask)));
   }
-  for (; i < n; ++i) {
-    const std::int32_t s = labels[static_cast<std::size_t>(bins[i]) * n + i];
-    if (s < 0) continue;
-    const float zi = fb / d[i];
-    const float r = xyz[3 * i + 2];
-    if (!(r > 0.0f)) continue;
-    const float sc = zi / r;
-    seg[k] = s;
-    col[k] = static_cast<std::int32_t>(i);
-    x[k] = xyz[3 * i] * sc;
-    y[k] = xyz[3 * i + 1] * sc;
-    z[k] = zi;
-    ++k;
-  }
-  return k;
+  return segment_points_plain(bins, n, labels, d, xyz, fb, seg, col, x, y, z, i, k);
 }
 
 // `interleave_points_plain`, eight points at a time: `deinterleave_rays_avx2` backwards.
