@@ -44,6 +44,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "moth/core/box.hpp"
@@ -277,8 +278,8 @@ class MadLifter {
     if (p_.near_surface && n > 1) {
       // The surface behind: its pixels become invalid (in the decoded rows pass 2 reads, and
       // in the packed depths).
-      near_.assign(depth_.begin(), depth_.begin() + static_cast<std::ptrdiff_t>(n));
-      if (const std::optional<double> limit = near_surface_limit(near_, p_.n)) {
+      if (const std::optional<double> limit =
+              near_surface_limit(std::span<const float>(depth_.data(), n), p_.n)) {
         for (std::size_t i = 0; i < area; ++i) {
           if (static_cast<double>(dense_[i]) > *limit) dense_[i] = 0.0f;
         }
@@ -411,7 +412,6 @@ class MadLifter {
   // Scratch, grown to the largest box seen: the box's decoded depths in row order, the valid
   // ones packed, the kept points (x, y, z).
   std::vector<float> dense_, depth_, x_, y_, z_;
-  std::vector<double> near_;  // the valid depths for `near_surface_limit`
   std::vector<std::int32_t> row_u_;  // one row's kept columns and their depths (row_z_)
   std::vector<float> row_z_;
   // The closed-form rays (see `linear_rays`): a_u per column (+ 8 slack), b_v per row, a box's
