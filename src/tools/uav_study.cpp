@@ -292,6 +292,13 @@ std::vector<UavIouRow> run_experiment_1(const UavStudyOptions& o, const sim::Ste
         const Image<float>& cut = floor_cut.apply(disparity, people, camera, T, fb, o.mad_floor_height);
         cut_range = DepthOrDisparity::disparity(cut.view(), rig_of(stereo));
         cut_ms = ms_since(t0);
+        t0 = Clock::now();
+        found.clear();
+        for (const auto& b : people) {
+          if (auto lift = near_mad.lift(b.box, cut_range, camera)) found.push_back(world_box(lift->points, T));
+        }
+        if (o.mad_ground_contact) reach_floor(found, o.ground_contact_reach());
+        acc[4].add(best_iou(found, truth), cut_ms + ms_since(t0));
       }
 
       // The sensitivity row reads the floor cut alone (eqs. 1-2 with another n, nothing else).
@@ -303,16 +310,6 @@ std::vector<UavIouRow> run_experiment_1(const UavStudyOptions& o, const sim::Ste
         }
         if (o.mad_floor_cut && o.mad_ground_contact) reach_floor(found, o.ground_contact_reach());
         acc[5].add(best_iou(found, truth), cut_ms + ms_since(t0));
-      }
-
-      if (o.mad_floor_cut) {
-        t0 = Clock::now();
-        found.clear();
-        for (const auto& b : people) {
-          if (auto lift = near_mad.lift(b.box, cut_range, camera)) found.push_back(world_box(lift->points, T));
-        }
-        if (o.mad_ground_contact) reach_floor(found, o.ground_contact_reach());
-        acc[4].add(best_iou(found, truth), cut_ms + ms_since(t0));
       }
 
       if (images.labels.width() == stereo.width && images.labels.height() == stereo.height) {
@@ -411,14 +408,12 @@ std::vector<UavRmseRow> run_tracking(const UavStudyOptions& o, const sim::Stereo
       if (o.mad_floor_cut) {
         const Image<float>& cut = floor_cut.apply(disparity, boxes, camera, T, fb, o.mad_floor_height);
         cut_range = DepthOrDisparity::disparity(cut.view(), rig_of(stereo));
+        (void)cut_pipe.step(0, cut_range, T, t);
+        score_tracks(cut_pipe, scene, t, label, o.rmse_gate, cs);
       }
       if (o.variant_n > 0.0) {  // the floor cut alone, as in Exp. 1
         (void)var_pipe.step(0, cut_range, T, t);
         score_tracks(var_pipe, scene, t, label, o.rmse_gate, vs);
-      }
-      if (o.mad_floor_cut) {
-        (void)cut_pipe.step(0, cut_range, T, t);
-        score_tracks(cut_pipe, scene, t, label, o.rmse_gate, cs);
       }
       if (with_yolo_u) {
         (void)u_pipe.step(0, range, T, t);
