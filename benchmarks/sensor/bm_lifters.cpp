@@ -171,10 +171,11 @@ moth::UDisparityParams u_params(bool ground, bool keep_pixels = true) {
 // arg 1: keep_pixels. /1/1 is what the pipelines use: the UAV study's U-disparity method and
 // BoxLiftPipeline take each obstacle's world box from its points, so they keep them (the
 // default); /1/0 is for a caller that wants positions and camera-frame boxes only.
-void BM_UDisparityVga(benchmark::State& state) {
+// The timed loop of both whole-image cases: `lifter.obstacles` on the scene's disparity image
+// through `camera`; counters: obstacles found, floor line found.
+template <class Camera>
+void run_u_disparity_vga(benchmark::State& state, const Camera& camera, moth::UDisparityLifter& lifter) {
   const Scene& s = scene();
-  const moth::PinholeCamera camera(s.k);
-  moth::UDisparityLifter lifter(u_params(state.range(0) != 0, state.range(1) != 0));
   const moth::DepthOrDisparity range = moth::DepthOrDisparity::disparity(s.disparity.view(), s.rig);
   std::size_t found = 0;
   for (auto _ : state) {
@@ -183,6 +184,12 @@ void BM_UDisparityVga(benchmark::State& state) {
   }
   state.counters["obstacles"] = static_cast<double>(found);
   state.counters["floor"] = lifter.ground_line() ? 1 : 0;
+}
+
+void BM_UDisparityVga(benchmark::State& state) {
+  const moth::PinholeCamera camera(scene().k);
+  moth::UDisparityLifter lifter(u_params(state.range(0) != 0, state.range(1) != 0));
+  run_u_disparity_vga(state, camera, lifter);
 }
 BENCHMARK(BM_UDisparityVga)
     ->Args({1, 1})
@@ -195,17 +202,10 @@ BENCHMARK(BM_UDisparityVga)
 // `ray_row`): one `ray(u, v)` call a pixel, the path of cameras that do not expose their rays
 // by rows.
 void BM_UDisparityVgaRayCalls(benchmark::State& state) {
-  const Scene& s = scene();
-  const moth::PinholeCamera pinhole(s.k);
+  const moth::PinholeCamera pinhole(scene().k);
   const RayTableOnly camera{&pinhole};
   moth::UDisparityLifter lifter(u_params(true, false));
-  const moth::DepthOrDisparity range = moth::DepthOrDisparity::disparity(s.disparity.view(), s.rig);
-  std::size_t found = 0;
-  for (auto _ : state) {
-    found = lifter.obstacles(range, camera).size();
-    benchmark::DoNotOptimize(found);
-  }
-  state.counters["obstacles"] = static_cast<double>(found);
+  run_u_disparity_vga(state, camera, lifter);
 }
 BENCHMARK(BM_UDisparityVgaRayCalls)->Unit(benchmark::kMicrosecond);
 
