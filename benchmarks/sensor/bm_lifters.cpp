@@ -174,7 +174,8 @@ moth::UDisparityParams u_params(bool ground, bool keep_pixels = true) {
 // The timed loop of both whole-image cases: `lifter.obstacles` on the scene's disparity image
 // through `camera`; counters: obstacles found, floor line found.
 template <class Camera>
-void run_u_disparity_vga(benchmark::State& state, const Camera& camera, moth::UDisparityLifter& lifter) {
+void run_u_disparity_vga(benchmark::State& state, const Camera& camera,
+                         moth::UDisparityLifter& lifter) {
   const Scene& s = scene();
   const moth::DepthOrDisparity range = moth::DepthOrDisparity::disparity(s.disparity.view(), s.rig);
   std::size_t found = 0;

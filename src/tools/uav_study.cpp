@@ -295,7 +295,8 @@ std::vector<UavIouRow> run_experiment_1(const UavStudyOptions& o, const sim::Ste
         t0 = Clock::now();
         found.clear();
         for (const auto& b : people) {
-          if (auto lift = near_mad.lift(b.box, cut_range, camera)) found.push_back(world_box(lift->points, T));
+          if (auto lift = near_mad.lift(b.box, cut_range, camera))
+            found.push_back(world_box(lift->points, T));
         }
         if (o.mad_ground_contact) reach_floor(found, o.ground_contact_reach());
         acc[4].add(best_iou(found, truth), cut_ms + ms_since(t0));

@@ -33,7 +33,8 @@ namespace moth {
 namespace detail {
 // `near_surface_limit` for depths of either precision (computed in double).
 template <class T>
-[[nodiscard]] std::optional<double> near_surface_limit_of(std::span<const T> depths, double n, int bins) {
+[[nodiscard]] std::optional<double> near_surface_limit_of(std::span<const T> depths, double n,
+                                                          int bins) {
   require_positive("near_surface_limit n", n);
   require_in_range("near_surface_limit bins", bins, 2, 65536);
   std::vector<double> z;
@@ -104,15 +105,15 @@ template <class T>
 /// fewer than two usable depths). Depths that are not finite and > 0 are skipped (no
 /// measurement). Throws `InvalidArgument` unless `n` is finite and > 0 and `bins` is in
 /// [2, 65536].
-[[nodiscard]] inline std::optional<double> near_surface_limit(std::span<const double> depths, double n,
-                                                              int bins = 256) {
+[[nodiscard]] inline std::optional<double> near_surface_limit(std::span<const double> depths,
+                                                              double n, int bins = 256) {
   return detail::near_surface_limit_of(depths, n, bins);
 }
 
 /// `near_surface_limit` of float depths (each converted to double: the same limit as for
 /// their double copies), so a caller holding float depths need not copy them.
-[[nodiscard]] inline std::optional<double> near_surface_limit(std::span<const float> depths, double n,
-                                                              int bins = 256) {
+[[nodiscard]] inline std::optional<double> near_surface_limit(std::span<const float> depths,
+                                                              double n, int bins = 256) {
   return detail::near_surface_limit_of(depths, n, bins);
 }
 
