@@ -15,6 +15,7 @@
 #include <limits>
 
 #include "moth/core/simd.hpp"
+#include "moth/geometry/voxel_batch.hpp"
 
 namespace moth::detail {
 
@@ -128,12 +129,13 @@ MOTH_TARGET_AVX2 inline void project_block_avx2(ProjectionBlock& b, float col_sc
 }
 
 /// `project_block_avx2` on eight points stored as 24 consecutive floats x y z x y z … at
-/// `xyz` (a `Cloud3f`), which are also copied to `b.x`, `b.y`, `b.z`.
+/// `xyz` (a `Cloud3f`), which are also copied to `b.x`, `b.y`, `b.z`. The coordinates come
+/// from three contiguous loads, blends and permutes (`load_xyz8`), not gathers: on the AMD
+/// Zen 5 of the benchmark machine a gather of eight packed floats cost about ten times as much.
 MOTH_TARGET_AVX2 inline void project_packed_avx2(const float* xyz, ProjectionBlock& b,
                                                  float col_scale, int cols) {
-  const __m256i idx = _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21);
-  const __m256 x = _mm256_i32gather_ps(xyz, idx, 4), y = _mm256_i32gather_ps(xyz + 1, idx, 4),
-               z = _mm256_i32gather_ps(xyz + 2, idx, 4);
+  __m256 x, y, z;
+  load_xyz8(xyz, x, y, z);
   _mm256_store_ps(b.x, x);
   _mm256_store_ps(b.y, y);
   _mm256_store_ps(b.z, z);
@@ -151,7 +153,6 @@ MOTH_TARGET_AVX2 inline std::size_t ground_writeback_avx2(const float* xyz,
                                                           const float* ground_z,
                                                           std::uint32_t sentinel, float max_step,
                                                           std::uint8_t* is_ground, std::size_t n) {
-  const __m256i zidx = _mm256_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23);
   const __m256i vsent = _mm256_set1_epi32(static_cast<int>(sentinel));
   const __m256 sign = _mm256_set1_ps(-0.0f), step = _mm256_set1_ps(max_step);
   std::size_t count = 0;
@@ -159,7 +160,8 @@ MOTH_TARGET_AVX2 inline std::size_t ground_writeback_avx2(const float* xyz,
     const __m256i q = _mm256_min_epu32(
         _mm256_loadu_si256(reinterpret_cast<const __m256i*>(point_q + i)), vsent);
     const __m256 gz = _mm256_i32gather_ps(ground_z, q, 4);
-    const __m256 z = _mm256_i32gather_ps(xyz + 3 * i, zidx, 4);
+    __m256 x, y, z;  // x and y unused: the compiler drops their blends
+    load_xyz8(xyz + 3 * i, x, y, z);
     const __m256 d = _mm256_andnot_ps(sign, _mm256_sub_ps(z, gz));
     const __m256 le = _mm256_cmp_ps(d, step, _CMP_LE_OQ);
     // 0/1 per lane, packed to bytes: each 128-bit half keeps its four in its low 32 bits.
@@ -180,9 +182,8 @@ MOTH_TARGET_AVX2 inline std::size_t ground_writeback_avx2(const float* xyz,
 /// `Cloud3f`), summed as Eigen's `squaredNorm` of a `Vector3f` sums them (its unrolled reduction
 /// halves the range: x·x + (y·y + z·z)), into `d2`; returns a bit per finite point.
 MOTH_TARGET_AVX2 inline std::uint32_t range2_packed_avx2(const float* xyz, float* d2) {
-  const __m256i idx = _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21);
-  const __m256 x = _mm256_i32gather_ps(xyz, idx, 4), y = _mm256_i32gather_ps(xyz + 1, idx, 4),
-               z = _mm256_i32gather_ps(xyz + 2, idx, 4);
+  __m256 x, y, z;
+  load_xyz8(xyz, x, y, z);
   const __m256 sign = _mm256_set1_ps(-0.0f);
   const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
   const __m256 finite = _mm256_and_ps(
