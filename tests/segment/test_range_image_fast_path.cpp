@@ -374,7 +374,9 @@ TEST(RangeImageFastPath, SimdKernelsEqualTheScalarCode) {
     moth::detail::project_packed_avx2(xyz.data(), packed, 2000.0f / 6.28318531f, 2000);
     ASSERT_EQ(packed.finite, a.finite);
     for (int k = 0; k < 8; ++k) {
-      EXPECT_TRUE(same(packed.x[k], a.x[k]) && same(packed.y[k], a.y[k]) && same(packed.z[k], a.z[k])) << k;
+      EXPECT_TRUE(same(packed.x[k], a.x[k]) && same(packed.y[k], a.y[k]) &&
+                  same(packed.z[k], a.z[k]))
+          << k;
       EXPECT_TRUE(same(packed.rho[k], b.rho[k]) && same(packed.t[k], b.t[k])) << k;
       EXPECT_EQ(packed.col[k], b.col[k]) << k;
     }

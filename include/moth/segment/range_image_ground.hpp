@@ -93,18 +93,31 @@ class BeamRows {
     }
   }
   [[nodiscard]] int rows() const noexcept { return rows_; }
-  /// The row of a point with z/ρ = t: the number of boundaries ≤ t.
-  [[nodiscard]] int row(float t) const {
-    if (bounds_.empty()) return 0;
-    if (!(t >= lo_)) return 0;
-    const float f = (t - lo_) * inv_bin_;
-    int r = f >= static_cast<float>(kBins) ? table_.back()
-                                           : table_[static_cast<std::size_t>(static_cast<int>(f))];
-    const int nb = static_cast<int>(bounds_.size());
-    while (r > 0 && bounds_[static_cast<std::size_t>(r - 1)] > t) --r;
-    while (r < nb && bounds_[static_cast<std::size_t>(r)] <= t) ++r;
-    return r;
+
+  /// The look-up's data as plain values and pointers (valid while the `BeamRows` lives), for a
+  /// per-point loop: held in registers, they are not reloaded through `this` after every store
+  /// of the loop.
+  struct Lookup {
+    const float* bounds = nullptr;
+    const std::int32_t* table = nullptr;
+    int n_bounds = 0;
+    float lo = 0.0f, inv_bin = 0.0f;
+    /// The row of a point with z/ρ = t: the number of boundaries ≤ t.
+    [[nodiscard]] int row(float t) const {
+      if (n_bounds == 0) return 0;
+      if (!(t >= lo)) return 0;
+      const float f = (t - lo) * inv_bin;
+      int r = f >= static_cast<float>(kBins) ? table[kBins] : table[static_cast<int>(f)];
+      while (r > 0 && bounds[r - 1] > t) --r;
+      while (r < n_bounds && bounds[r] <= t) ++r;
+      return r;
+    }
+  };
+  [[nodiscard]] Lookup lookup() const noexcept {
+    return {bounds_.data(), table_.data(), static_cast<int>(bounds_.size()), lo_, inv_bin_};
   }
+  /// The row of a point with z/ρ = t: the number of boundaries ≤ t.
+  [[nodiscard]] int row(float t) const { return lookup().row(t); }
 
  private:
   static constexpr int kBins = 2048;
@@ -290,6 +303,7 @@ GroundSegmentation RangeImageGround::estimate_unorganised(const C& cloud,
   // one at a time), then the row, the pixel and the nearest-point test one by one.
   [[maybe_unused]] const bool avx2 = simd_isa_available(SimdIsa::kAvx2);
   detail::ProjectionBlock b;
+  const detail::BeamRows::Lookup beam_rows = beam_rows_.lookup();
   for (std::size_t i0 = 0; i0 < n; i0 += 8) {
     const int m = static_cast<int>(std::min<std::size_t>(8, n - i0));
     bool done = false;
@@ -324,7 +338,7 @@ GroundSegmentation RangeImageGround::estimate_unorganised(const C& cloud,
       }
       const float rho = b.rho[k];
       if (!(rho > 0.0f)) continue;
-      const int row = beam_rows_.row(b.t[k]);
+      const int row = beam_rows.row(b.t[k]);
       const std::size_t q = static_cast<std::size_t>(row) * static_cast<std::size_t>(cols) +
                             static_cast<std::size_t>(b.col[k]);
       const std::size_t i = i0 + static_cast<std::size_t>(k);
