@@ -130,8 +130,8 @@ MOTH_TARGET_AVX2 inline void project_block_avx2(ProjectionBlock& b, float col_sc
 
 /// `project_block_avx2` on eight points stored as 24 consecutive floats x y z x y z … at
 /// `xyz` (a `Cloud3f`), which are also copied to `b.x`, `b.y`, `b.z`. The coordinates come
-/// from three contiguous loads, blends and permutes (`load_xyz8`), not gathers: on the AMD
-/// Zen 5 of the benchmark machine a gather of eight packed floats cost about ten times as much.
+/// from three contiguous loads, blends and permutes (`load_xyz8`), not gathers: the points are
+/// contiguous, and on some processors (AMD Zen) a gather costs many times what it loads.
 MOTH_TARGET_AVX2 inline void project_packed_avx2(const float* xyz, ProjectionBlock& b,
                                                  float col_scale, int cols) {
   __m256 x, y, z;
