@@ -19,8 +19,8 @@
 namespace {
 
 using moth::Box2;
-using moth::Image;
 using moth::DepthOrDisparity;
+using moth::Image;
 using moth::UDisparityLifter;
 using moth::UDisparityParams;
 
@@ -84,7 +84,8 @@ TEST(UDisparity, ObstaclesAreThePersonAndTheWallNotTheFloor) {
   const moth::test::LiftScene s = person_scene();
   const Image<float> disp = s.disparity_image();
   UDisparityLifter lifter(scene_params());
-  const auto& obstacles = lifter.obstacles(DepthOrDisparity::disparity(disp.view(), s.rig), s.camera());
+  const auto& obstacles =
+      lifter.obstacles(DepthOrDisparity::disparity(disp.view(), s.rig), s.camera());
   ASSERT_EQ(obstacles.size(), 2u);
   // Most pixels first: the wall, then the person.
   EXPECT_NEAR(obstacles[0].position.z(), 8.0, 1e-3);
@@ -247,9 +248,8 @@ std::vector<ReferenceSegment> reference_segments(const UDisparityLifter& lifter,
   for (ReferenceSegment& r : segs) {
     if (r.pixels.size() >= static_cast<std::size_t>(p.min_pixels)) kept.push_back(std::move(r));
   }
-  std::stable_sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) {
-    return a.pixels.size() > b.pixels.size();
-  });
+  std::stable_sort(kept.begin(), kept.end(),
+                   [](const auto& a, const auto& b) { return a.pixels.size() > b.pixels.size(); });
   return kept;
 }
 
@@ -345,7 +345,8 @@ TEST(UDisparity, SegmentsMatchThePlainReferenceOnRandomScenes) {
     }
     // YOLO & U-disparity of a random box: the box's biggest segment.
     const double u0 = 140.0 * uni(rng), v0 = 100.0 * uni(rng);
-    const Box2 box = Box2::from_corners(u0, v0, u0 + 10.0 + 60.0 * uni(rng), v0 + 20.0 + 60.0 * uni(rng));
+    const Box2 box =
+        Box2::from_corners(u0, v0, u0 + 10.0 + 60.0 * uni(rng), v0 + 20.0 + 60.0 * uni(rng));
     p.keep_pixels = true;
     UDisparityLifter lifter(p);
     const auto lifted = lifter.lift(box, range, cam);
@@ -391,23 +392,80 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
     moth::detail::bin_row_plain(d.data(), n, 1.0f, 40.0f, 20.0f, 0.5f, skip, b0.data());
     moth::detail::bin_row_avx2(d.data(), n, 1.0f, 40.0f, 20.0f, 0.5f, skip, b1.data());
     ASSERT_EQ(b0, b1) << "n " << n;
-    std::vector<std::int32_t> s0(n + 8), c0(n + 8), s1(n + 8), c1(n + 8);
-    std::vector<float> x0(n + 8), y0(n + 8), z0(n + 8), x1(n + 8), y1(n + 8), z1(n + 8);
-    const std::size_t k0 =
-        moth::detail::segment_points_plain(b0.data(), n, labels.data(), d.data(), xyz.data(), 63.0f,
-                                           s0.data(), c0.data(), x0.data(), y0.data(), z0.data());
-    const std::size_t k1 = moth::detail::segment_points_avx2(
-        b0.data(), n, skip, labels.data(), d.data(), xyz.data(), 63.0f, s1.data(), c1.data(),
-        x1.data(), y1.data(), z1.data());
-    ASSERT_EQ(k0, k1) << "n " << n;
-    for (std::size_t k = 0; k < k0; ++k) {
-      ASSERT_EQ(s0[k], s1[k]) << "n " << n << " k " << k;
-      ASSERT_EQ(c0[k], c1[k]) << "n " << n << " k " << k;
-      ASSERT_EQ(std::bit_cast<std::uint32_t>(x0[k]), std::bit_cast<std::uint32_t>(x1[k]));
-      ASSERT_EQ(std::bit_cast<std::uint32_t>(y0[k]), std::bit_cast<std::uint32_t>(y1[k]));
-      ASSERT_EQ(std::bit_cast<std::uint32_t>(z0[k]), std::bit_cast<std::uint32_t>(z1[k]));
+    // The one-pass kernel: lanes against the plain loop, straight into three segments' regions
+    // (points and pixel indices kept, a box's columns counted), once with the labels as drawn
+    // (groups mixing segments) and once with every labelled cell in segment 1 (whole groups).
+    std::size_t k0 = 0;
+    for (int single = 0; single < 2; ++single) {
+      std::vector<std::int32_t> lab = labels;
+      if (single == 1) {
+        for (std::int32_t& l : lab) l = l >= 0 ? 1 : -1;
+      }
+      const std::size_t cap = n + 8;  // a segment's region: at most n pixels, 8 spare
+      struct Out {
+        std::vector<float> x, y, z, pts[3];
+        std::vector<std::int32_t> pix[3], in_box;
+        std::vector<std::size_t> fill, offsets;
+        float* pts_ptr[3];
+        std::int32_t* pix_ptr[3];
+      } out[2];
+      for (Out& o : out) {
+        o.x.assign(3 * cap, 0.0f), o.y.assign(3 * cap, 0.0f), o.z.assign(3 * cap, 0.0f);
+        o.offsets = {0, cap, 2 * cap};
+        o.fill = o.offsets;
+        o.in_box.assign(3, 0);
+        for (int t = 0; t < 3; ++t) {
+          o.pts[t].assign(3 * cap, 0.0f), o.pix[t].assign(cap, 0);
+          o.pts_ptr[t] = o.pts[t].data(), o.pix_ptr[t] = o.pix[t].data();
+        }
+      }
+      const auto sink = [&](Out& o) {
+        return moth::detail::SegmentSink{o.x.data(),
+                                         o.y.data(),
+                                         o.z.data(),
+                                         o.fill.data(),
+                                         o.offsets.data(),
+                                         o.pts_ptr,
+                                         o.pix_ptr,
+                                         1000,
+                                         o.in_box.data(),
+                                         3,
+                                         static_cast<std::int32_t>(n / 2)};
+      };
+      moth::detail::segment_scatter_plain(b0.data(), n, lab.data(), d.data(), xyz.data(), 63.0f,
+                                          sink(out[0]));
+      moth::detail::segment_scatter_avx2(b0.data(), n, skip, lab.data(), d.data(), xyz.data(),
+                                         63.0f, sink(out[1]));
+      ASSERT_EQ(out[0].fill, out[1].fill) << "n " << n;
+      ASSERT_EQ(out[0].in_box, out[1].in_box) << "n " << n;
+      std::size_t total = 0;
+      for (std::size_t t = 0; t < 3; ++t) {
+        const std::size_t o0 = out[0].offsets[t], m = out[0].fill[t] - o0;
+        total += m;
+        for (std::size_t k = o0; k < o0 + m; ++k) {
+          ASSERT_EQ(std::bit_cast<std::uint32_t>(out[0].x[k]),
+                    std::bit_cast<std::uint32_t>(out[1].x[k]));
+          ASSERT_EQ(std::bit_cast<std::uint32_t>(out[0].y[k]),
+                    std::bit_cast<std::uint32_t>(out[1].y[k]));
+          ASSERT_EQ(std::bit_cast<std::uint32_t>(out[0].z[k]),
+                    std::bit_cast<std::uint32_t>(out[1].z[k]));
+        }
+        for (std::size_t k = 0; k < m; ++k) {
+          ASSERT_EQ(out[0].pix[t][k], out[1].pix[t][k]) << "n " << n << " segment " << t;
+          for (std::size_t a = 0; a < 3; ++a) {
+            ASSERT_EQ(std::bit_cast<std::uint32_t>(out[0].pts[t][3 * k + a]),
+                      std::bit_cast<std::uint32_t>(out[1].pts[t][3 * k + a]));
+          }
+          // The kept points are the SoA points interleaved.
+          ASSERT_EQ(std::bit_cast<std::uint32_t>(out[0].pts[t][3 * k]),
+                    std::bit_cast<std::uint32_t>(out[0].x[o0 + k]));
+        }
+      }
+      if (single == 0) k0 = total;
     }
     // The ray-call path: packed first, then back-projected from the rays by column.
+    std::vector<std::int32_t> s0(n + 8), c0(n + 8), s1(n + 8), c1(n + 8);
+    std::vector<float> x0(n + 8), y0(n + 8), z0(n + 8), x1(n + 8), y1(n + 8), z1(n + 8);
     const std::size_t p0 =
         moth::detail::pack_segments_plain(b0.data(), n, labels.data(), s0.data(), c0.data());
     const std::size_t p1 =
@@ -432,7 +490,7 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
       ASSERT_EQ(std::bit_cast<std::uint32_t>(z0[k]), std::bit_cast<std::uint32_t>(z1[k]));
       ++kept;
     }
-    ASSERT_EQ(kept, k0);  // the same pixels as the one-pass kernel keeps
+    ASSERT_EQ(kept, k0);  // the same pixels as the one-pass kernel stores
     std::vector<float> i0(3 * n), i1(3 * n);
     moth::detail::interleave_points_plain(d.data(), xyz.data(), xyz.data() + n, n, i0.data());
     moth::detail::interleave_points_avx2(d.data(), xyz.data(), xyz.data() + n, n, i1.data());

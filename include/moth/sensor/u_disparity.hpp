@@ -30,11 +30,12 @@
 ///    `min_pixels` pixels are dropped.
 ///
 /// The passes run a row at a time in lanes (moth/sensor/impl/u_disparity_kernels.hpp: bins,
-/// the segment pixels packed by a gather of their cells' labels, the back-projection, the kept
-/// points), with the same float expressions as one pixel at a time, so the results do not
-/// depend on the instruction set. A float disparity image is read in place (not copied); a
-/// camera that exposes its ray table by rows (`ExposesRayRows`, e.g. `PinholeCamera`) has a
-/// row's rays read in lanes, others one `ray(u, v)` call a pixel: the same rays either way.
+/// the segment pixels packed by a gather of their cells' labels, the back-projection, each
+/// segment's points and pixels stored straight to it), with the same float expressions as one
+/// pixel at a time, so the results do not depend on the instruction set. A float disparity
+/// image is read in place (not copied); a camera that exposes its ray table by rows
+/// (`ExposesRayRows`, e.g. `PinholeCamera`) has a row's rays read in lanes, others one
+/// `ray(u, v)` call a pixel: the same rays either way.
 ///
 /// `obstacles(range, camera)` runs this on the whole image (the study's U-disparity alone).
 /// `lift(box, range, camera)` gives one object for a 2D box: with `restrict_to_box` (default) the
@@ -299,10 +300,11 @@ class UDisparityLifter {
     // row of −1 for the skip bin).
     label_segments(baseline);
 
-    // Pass 3: each segment's pixels, grouped by segment in raster order, back-projected.
+    // Pass 3: each segment's pixels, grouped by segment in raster order, back-projected. Each
+    // segment's region has 8 spare values at its end (`detail::SegmentSink`).
     const std::size_t nseg = seg_count_.size();
     offsets_.assign(nseg + 1, 0);
-    for (std::size_t s = 0; s < nseg; ++s) offsets_[s + 1] = offsets_[s] + seg_count_[s];
+    for (std::size_t s = 0; s < nseg; ++s) offsets_[s + 1] = offsets_[s] + seg_count_[s] + 8;
     fill_.assign(offsets_.begin(), offsets_.end() - 1);
     all_x_.resize(offsets_[nseg]);
     all_y_.resize(offsets_[nseg]);
@@ -316,9 +318,9 @@ class UDisparityLifter {
       pts_base_.resize(nseg);
       pix_base_.resize(nseg);
       for (std::size_t s = 0; s < nseg; ++s) {
-        pool_points_[s].resize(seg_count_[s]);
-        pool_pixels_[s].resize(seg_count_[s]);
-        pts_base_[s] = pool_points_[s].data();
+        pool_points_[s].resize(seg_count_[s] + 8);
+        pool_pixels_[s].resize(seg_count_[s] + 8);
+        pts_base_[s] = pool_points_[s].data()->data();
         pix_base_[s] = pool_pixels_[s].data();
       }
     }
@@ -330,7 +332,7 @@ class UDisparityLifter {
     // z = f·B / d in float, as `DepthOrDisparity` decodes disparity.
     const float fbf = static_cast<float>(fb);
     float *xs = all_x_.data(), *ys = all_y_.data(), *zs = all_z_.data();
-    Eigen::Vector3f* const* pts_base = pts_base_.data();
+    float* const* pts_base = pts_base_.data();
     std::int32_t* const* pix_base = pix_base_.data();
     std::size_t* fill = fill_.data();
     const std::size_t* offsets = offsets_.data();
@@ -343,13 +345,27 @@ class UDisparityLifter {
     for (int v = m.v0; v <= m.v1; ++v) {
       const float* row = rows_[static_cast<std::size_t>(v - g.v0)] + (m.u0 - g.u0);
       const std::uint16_t* bins = bin_.data() + static_cast<std::size_t>(v - m.v0) * cols;
-      std::size_t n = 0;
+      const bool row_in_box = box && v >= box->v0 && v <= box->v1;
+      const int bu0 = box ? box->u0 - m.u0 : 0, bu1 = box ? box->u1 - m.u0 : -1;
+      const std::int32_t base = v * w + m.u0;
       if constexpr (ExposesRayRows<Camera>) {
-        // The row's segment pixels and their points in one pass over the camera's rays.
+        // The row's segment pixels and their points in one pass over the camera's rays,
+        // stored straight to their segments.
         const float* r = camera.ray_row(v)[m.u0].data();  // x, y, z of each column
-        n = detail::segment_points(bins, cols, skip, labels, row, r, fbf, rseg, rcol, px, py, pz);
-        if (n == 0) continue;
+        const detail::SegmentSink sink{xs,
+                                       ys,
+                                       zs,
+                                       fill,
+                                       offsets,
+                                       keep ? pts_base : nullptr,
+                                       pix_base,
+                                       base,
+                                       in_box,
+                                       row_in_box ? bu0 : 1,
+                                       row_in_box ? bu1 : 0};
+        detail::segment_scatter(bins, cols, skip, labels, row, r, fbf, sink);
       } else {
+        std::size_t n = 0;
         // The row's segment pixels, packed without a branch; the row's rays; then the packed
         // pixels' points in lanes (a pixel without a ray, z ≤ 0, gets segment −1 and is
         // skipped when scattered).
@@ -360,36 +376,33 @@ class UDisparityLifter {
           rx[i] = r.x(), ry[i] = r.y(), rz[i] = r.z();
         }
         detail::backproject_packed(row, rx, ry, rz, 1, rcol, n, fbf, rseg, px, py, pz);
-      }
-      // Copied to their segments a run at a time (a row crosses few segments, so runs are long).
-      const bool row_in_box = box && v >= box->v0 && v <= box->v1;
-      const int bu0 = box ? box->u0 - m.u0 : 0, bu1 = box ? box->u1 - m.u0 : -1;
-      const std::int32_t base = v * w + m.u0;
-      for (std::size_t j = 0; j < n;) {
-        const std::int32_t s = rseg[j];
-        if (s < 0) {
-          ++j;
-          continue;
+        // Copied to their segments a run at a time (a row crosses few segments: runs are long).
+        for (std::size_t j = 0; j < n;) {
+          const std::int32_t s = rseg[j];
+          if (s < 0) {
+            ++j;
+            continue;
+          }
+          std::size_t e = j + 1;
+          while (e < n && rseg[e] == s) ++e;
+          const std::size_t len = e - j, at = fill[s];
+          std::copy_n(px + j, len, xs + at);
+          std::copy_n(py + j, len, ys + at);
+          std::copy_n(pz + j, len, zs + at);
+          if (keep) {
+            float* pts = pts_base[s] + 3 * (at - offsets[s]);
+            std::int32_t* pixels = pix_base[s] + (at - offsets[s]);
+            detail::interleave_points(px + j, py + j, pz + j, len, pts);
+            for (std::size_t t = 0; t < len; ++t) pixels[t] = base + rcol[j + t];
+          }
+          if (row_in_box) {
+            std::int32_t boxed = 0;
+            for (std::size_t t = j; t < e; ++t) boxed += rcol[t] >= bu0 && rcol[t] <= bu1 ? 1 : 0;
+            in_box[s] += boxed;
+          }
+          fill[s] = at + len;
+          j = e;
         }
-        std::size_t e = j + 1;
-        while (e < n && rseg[e] == s) ++e;
-        const std::size_t len = e - j, at = fill[s];
-        std::copy_n(px + j, len, xs + at);
-        std::copy_n(py + j, len, ys + at);
-        std::copy_n(pz + j, len, zs + at);
-        if (keep) {
-          Eigen::Vector3f* pts = pts_base[s] + (at - offsets[s]);
-          std::int32_t* pixels = pix_base[s] + (at - offsets[s]);
-          detail::interleave_points(px + j, py + j, pz + j, len, pts[0].data());
-          for (std::size_t t = 0; t < len; ++t) pixels[t] = base + rcol[j + t];
-        }
-        if (row_in_box) {
-          std::int32_t boxed = 0;
-          for (std::size_t t = j; t < e; ++t) boxed += rcol[t] >= bu0 && rcol[t] <= bu1 ? 1 : 0;
-          in_box[s] += boxed;
-        }
-        fill[s] = at + len;
-        j = e;
       }
     }
 
@@ -560,7 +573,7 @@ class UDisparityLifter {
   // Per segment (label order): the buffers its points and pixels are written to.
   std::vector<std::vector<Eigen::Vector3f>> pool_points_;
   std::vector<std::vector<std::int32_t>> pool_pixels_;
-  std::vector<Eigen::Vector3f*> pts_base_;
+  std::vector<float*> pts_base_;  // pool_points_'s data as packed x y z floats
   std::vector<std::int32_t*> pix_base_;
   std::vector<std::int32_t> vhist_, uhist_, labels_, threshold_, stack_, in_box_;
   std::vector<int> order_;

@@ -67,16 +67,57 @@ inline std::size_t pack_segments_plain(const std::uint16_t* bins, std::size_t n,
   return k;
 }
 
-/// The segment pixels of one row and their points in one pass: `pack_segments_plain`, then
-/// `backproject_packed_plain` of the packed pixels with disparities `d` (the row's, by column)
-/// and the rays `xyz[3i]`, `xyz[3i + 1]`, `xyz[3i + 2]` of column i; pixels without a ray (rz ≤ 0
-/// or NaN) are left out. Returns the count k; `seg`, `col`, `x`, `y`, `z` hold `n` + 8 values.
-inline std::size_t segment_points_plain(const std::uint16_t* bins, std::size_t n,
-                                        const std::int32_t* labels, const float* d,
-                                        const float* xyz, float fb, std::int32_t* seg,
-                                        std::int32_t* col, float* x, float* y, float* z,
-                                        std::size_t first = 0, std::size_t k = 0) noexcept {
-  // `first`, `k`: start at column `first` with `k` pixels already written (a lane kernel's tail).
+/// The `n` points (`x[i]`, `y[i]`, `z[i]`) written as packed x y z triples to `xyz` (3n floats).
+inline void interleave_points_plain(const float* x, const float* y, const float* z, std::size_t n,
+                                    float* xyz) noexcept {
+  for (std::size_t i = 0; i < n; ++i) {
+    xyz[3 * i] = x[i], xyz[3 * i + 1] = y[i], xyz[3 * i + 2] = z[i];
+  }
+}
+
+/// Where `segment_scatter` writes the segment pixels of a row, each segment's in raster order:
+/// segment s's next point goes to `x`, `y`, `z` at index `fill[s]`, which then advances; with
+/// `points` (else null), also as packed x y z floats to `points[s]` and its pixel index
+/// `pixel_base` + column to `pixels[s]`, both at `fill[s]` − `offsets[s]`. Every region (each
+/// segment's part of `x`, `y`, `z`, and each `points[s]`, `pixels[s]`) has room for 8 more
+/// values than it receives: a group of 8 lanes is stored whole. `in_box[s]` counts the pixels
+/// at columns [`box_u0`, `box_u1`] (none when `box_u0` > `box_u1`).
+struct SegmentSink {
+  float *x = nullptr, *y = nullptr, *z = nullptr;
+  std::size_t* fill = nullptr;
+  const std::size_t* offsets = nullptr;
+  float* const* points = nullptr;
+  std::int32_t* const* pixels = nullptr;
+  std::int32_t pixel_base = 0;
+  std::int32_t* in_box = nullptr;
+  std::int32_t box_u0 = 1, box_u1 = 0;
+};
+
+/// One segment pixel (segment `s`, row column `col`, point (`x`, `y`, `z`)) into `sink`.
+inline void sink_pixel(const SegmentSink& sink, std::int32_t s, std::int32_t col, float x, float y,
+                       float z) noexcept {
+  const std::size_t seg = static_cast<std::size_t>(s), at = sink.fill[seg];
+  sink.x[at] = x, sink.y[at] = y, sink.z[at] = z;
+  if (sink.points != nullptr) {
+    const std::size_t r = at - sink.offsets[seg];
+    float* p = sink.points[seg] + 3 * r;
+    p[0] = x, p[1] = y, p[2] = z;
+    sink.pixels[seg][r] = sink.pixel_base + col;
+  }
+  sink.in_box[seg] += col >= sink.box_u0 && col <= sink.box_u1 ? 1 : 0;
+  sink.fill[seg] = at + 1;
+}
+
+/// The segment pixels of one row and their points in one pass, written straight to their
+/// segments (`SegmentSink`), from column `first` on: for i in [first, `n`), s =
+/// `labels[bins[i] · n + i]` (the (column, bin) cell's segment, < 0 for none) and, for s ≥ 0,
+/// z = `fb` / `d[i]` and (x, y) = (`xyz[3i]`, `xyz[3i + 1]`) · (z / `xyz[3i + 2]`), the
+/// expressions of `backproject_packed_plain`; pixels without a ray (ray z ≤ 0 or NaN) are left
+/// out. The same pixels in the same order as `pack_segments_plain` + `backproject_packed_plain`.
+inline void segment_scatter_plain(const std::uint16_t* bins, std::size_t n,
+                                  const std::int32_t* labels, const float* d, const float* xyz,
+                                  float fb, const SegmentSink& sink,
+                                  std::size_t first = 0) noexcept {
   for (std::size_t i = first; i < n; ++i) {
     const std::int32_t s = labels[static_cast<std::size_t>(bins[i]) * n + i];
     if (s < 0) continue;
@@ -84,21 +125,7 @@ inline std::size_t segment_points_plain(const std::uint16_t* bins, std::size_t n
     const float r = xyz[3 * i + 2];
     if (!(r > 0.0f)) continue;
     const float sc = zi / r;
-    seg[k] = s;
-    col[k] = static_cast<std::int32_t>(i);
-    x[k] = xyz[3 * i] * sc;
-    y[k] = xyz[3 * i + 1] * sc;
-    z[k] = zi;
-    ++k;
-  }
-  return k;
-}
-
-/// The `n` points (`x[i]`, `y[i]`, `z[i]`) written as packed x y z triples to `xyz` (3n floats).
-inline void interleave_points_plain(const float* x, const float* y, const float* z, std::size_t n,
-                                    float* xyz) noexcept {
-  for (std::size_t i = 0; i < n; ++i) {
-    xyz[3 * i] = x[i], xyz[3 * i + 1] = y[i], xyz[3 * i + 2] = z[i];
+    sink_pixel(sink, s, static_cast<std::int32_t>(i), xyz[3 * i] * sc, xyz[3 * i + 1] * sc, zi);
   }
 }
 
@@ -145,21 +172,66 @@ MOTH_TARGET_AVX2 inline void deinterleave_rays_avx2(const float* p, __m256& x, _
   z = _mm256_shuffle_ps(yz, m25, _MM_SHUFFLE(3, 0, 3, 1));
 }
 
-// `segment_points_plain`: eight pixels at a time, the labels gathered, every pixel
-// back-projected from contiguous loads, then the segment pixels packed.
-MOTH_TARGET_AVX2 inline std::size_t segment_points_avx2(const std::uint16_t* bins, std::size_t n,
-                                                        std::uint16_t skip,
-                                                        const std::int32_t* labels, const float* d,
-                                                        const float* xyz, float fb,
-                                                        std::int32_t* seg, std::int32_t* col,
-                                                        float* x, float* y, float* z) noexcept {
+// Eight points (`vx`, `vy`, `vz` lanes) as packed x y z triples to `o` (24 floats):
+// `deinterleave_rays_avx2` backwards.
+MOTH_TARGET_AVX2 inline void interleave_eight_avx2(__m256 vx, __m256 vy, __m256 vz,
+                                                   float* o) noexcept {
+  const __m256 rxy = _mm256_shuffle_ps(vx, vy, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m256 ryz = _mm256_shuffle_ps(vy, vz, _MM_SHUFFLE(3, 1, 3, 1));
+  const __m256 rzx = _mm256_shuffle_ps(vz, vx, _MM_SHUFFLE(3, 1, 2, 0));
+  const __m256 r03 = _mm256_shuffle_ps(rxy, rzx, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m256 r14 = _mm256_shuffle_ps(ryz, rxy, _MM_SHUFFLE(3, 1, 2, 0));
+  const __m256 r25 = _mm256_shuffle_ps(rzx, ryz, _MM_SHUFFLE(3, 1, 3, 1));
+  _mm_storeu_ps(o, _mm256_castps256_ps128(r03));
+  _mm_storeu_ps(o + 4, _mm256_castps256_ps128(r14));
+  _mm_storeu_ps(o + 8, _mm256_castps256_ps128(r25));
+  _mm_storeu_ps(o + 12, _mm256_extractf128_ps(r03, 1));
+  _mm_storeu_ps(o + 16, _mm256_extractf128_ps(r14, 1));
+  _mm_storeu_ps(o + 20, _mm256_extractf128_ps(r25, 1));
+}
+
+// `interleave_points_plain`, eight points at a time.
+MOTH_TARGET_AVX2 inline void interleave_points_avx2(const float* x, const float* y, const float* z,
+                                                    std::size_t n, float* xyz) noexcept {
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    interleave_eight_avx2(_mm256_loadu_ps(x + i), _mm256_loadu_ps(y + i), _mm256_loadu_ps(z + i),
+                          xyz + 3 * i);
+  }
+  interleave_points_plain(x + i, y + i, z + i, n - i, xyz + 3 * i);
+}
+
+// `segment_scatter_plain`, eight pixels at a time: the cells' labels gathered, every pixel
+// back-projected from contiguous loads (rays deinterleaved), the segment pixels with a ray
+// packed to the front by a permutation; a group whose packed pixels all belong to one segment
+// (most: a row crosses few segments) is stored to it whole, with its points interleaved from
+// the registers, a mixed group a pixel at a time. Groups of eight invalid or floor pixels skip
+// the gather.
+MOTH_TARGET_AVX2 inline void segment_scatter_avx2(const std::uint16_t* bins, std::size_t n,
+                                                  std::uint16_t skip, const std::int32_t* labels,
+                                                  const float* d, const float* xyz, float fb,
+                                                  const SegmentSink& sink) noexcept {
   const auto& kPack = pack_lanes();
   const __m128i vskip = _mm_set1_epi16(static_cast<short>(skip));
   const __m256i vn = _mm256_set1_epi32(static_cast<int>(n));
   const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256i none = _mm256_set1_epi32(-1);
   const __m256 vfb = _mm256_set1_ps(fb);
-  std::size_t k = 0, i = 0;
+  const __m256i vbase = _mm256_set1_epi32(sink.pixel_base);
+  const __m256i box_lo = _mm256_set1_epi32(sink.box_u0 - 1),
+                box_hi = _mm256_set1_epi32(sink.box_u1 + 1);
+  const bool boxed = sink.box_u0 <= sink.box_u1;
+  // The segment of the last whole group and its fill, kept in registers while the groups
+  // stay in it (written back before any other write to `sink.fill`).
+  constexpr std::size_t kNone = ~std::size_t{0};
+  std::size_t cur = kNone, at = 0, first = 0;
+  float* pts = nullptr;
+  std::int32_t* pix = nullptr;
+  const auto write_back = [&] {
+    if (cur != kNone) sink.fill[cur] = at;
+    cur = kNone;
+  };
+  std::size_t i = 0;
   for (; i + 8 <= n; i += 8) {
     const __m128i b16 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + i));
     // Eight invalid or floor pixels (the skip bin, whose labels are all −1): no gather.
@@ -169,48 +241,59 @@ MOTH_TARGET_AVX2 inline std::size_t segment_points_avx2(const std::uint16_t* bin
     const __m256i cell = _mm256_add_epi32(_mm256_mullo_epi32(b, vn), c);
     const __m256i s = _mm256_i32gather_epi32(labels, cell, 4);
     const __m256 is_seg = _mm256_castsi256_ps(_mm256_cmpgt_epi32(s, none));
-    const int any = _mm256_movemask_ps(is_seg);
-    if (any == 0) continue;
+    if (_mm256_movemask_ps(is_seg) == 0) continue;
     __m256 rx, ry, rz;
     deinterleave_rays_avx2(xyz + 3 * i, rx, ry, rz);
     const int mask = _mm256_movemask_ps(
         _mm256_and_ps(is_seg, _mm256_cmp_ps(rz, _mm256_setzero_ps(), _CMP_GT_OQ)));
+    if (mask == 0) continue;
     const __m256 zi = _mm256_div_ps(vfb, _mm256_loadu_ps(d + i));
     const __m256 sc = _mm256_div_ps(zi, rz);
     const __m256i perm = _mm256_loadu_si256(
         reinterpret_cast<const __m256i*>(kPack[static_cast<std::size_t>(mask)].data()));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(seg + k), _mm256_permutevar8x32_epi32(s, perm));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(col + k), _mm256_permutevar8x32_epi32(c, perm));
-    _mm256_storeu_ps(x + k, _mm256_permutevar8x32_ps(_mm256_mul_ps(rx, sc), perm));
-    _mm256_storeu_ps(y + k, _mm256_permutevar8x32_ps(_mm256_mul_ps(ry, sc), perm));
-    _mm256_storeu_ps(z + k, _mm256_permutevar8x32_ps(zi, perm));
-    k += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(mask)));
+    const __m256 px = _mm256_permutevar8x32_ps(_mm256_mul_ps(rx, sc), perm);
+    const __m256 py = _mm256_permutevar8x32_ps(_mm256_mul_ps(ry, sc), perm);
+    const __m256 pz = _mm256_permutevar8x32_ps(zi, perm);
+    const __m256i pc = _mm256_permutevar8x32_epi32(c, perm);
+    const __m256i ps = _mm256_permutevar8x32_epi32(s, perm);
+    const std::int32_t s0 = _mm256_cvtsi256_si32(ps);  // the first segment pixel's
+    const int same =
+        _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(s, _mm256_set1_epi32(s0))));
+    const int k = __builtin_popcount(static_cast<unsigned>(mask));
+    if ((same & mask) == mask) {
+      const std::size_t seg = static_cast<std::size_t>(s0);
+      if (seg != cur) {
+        write_back();
+        cur = seg, at = sink.fill[seg], first = sink.offsets[seg];
+        if (sink.points != nullptr) pts = sink.points[seg], pix = sink.pixels[seg];
+      }
+      _mm256_storeu_ps(sink.x + at, px);
+      _mm256_storeu_ps(sink.y + at, py);
+      _mm256_storeu_ps(sink.z + at, pz);
+      if (sink.points != nullptr) {
+        const std::size_t r = at - first;
+        interleave_eight_avx2(px, py, pz, pts + 3 * r);
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(pix + r), _mm256_add_epi32(pc, vbase));
+      }
+      if (boxed) {
+        const __m256i in =
+            _mm256_and_si256(_mm256_cmpgt_epi32(c, box_lo), _mm256_cmpgt_epi32(box_hi, c));
+        sink.in_box[seg] += __builtin_popcount(
+            static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(in)) & mask));
+      }
+      at += static_cast<std::size_t>(k);
+      continue;
+    }
+    write_back();
+    alignas(32) float lx[8], ly[8], lz[8];
+    alignas(32) std::int32_t lc[8], ls[8];
+    _mm256_store_ps(lx, px), _mm256_store_ps(ly, py), _mm256_store_ps(lz, pz);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(lc), pc);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(ls), ps);
+    for (int t = 0; t < k; ++t) sink_pixel(sink, ls[t], lc[t], lx[t], ly[t], lz[t]);
   }
-  return segment_points_plain(bins, n, labels, d, xyz, fb, seg, col, x, y, z, i, k);
-}
-
-// `interleave_points_plain`, eight points at a time: `deinterleave_rays_avx2` backwards.
-MOTH_TARGET_AVX2 inline void interleave_points_avx2(const float* x, const float* y, const float* z,
-                                                    std::size_t n, float* xyz) noexcept {
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    const __m256 vx = _mm256_loadu_ps(x + i), vy = _mm256_loadu_ps(y + i);
-    const __m256 vz = _mm256_loadu_ps(z + i);
-    const __m256 rxy = _mm256_shuffle_ps(vx, vy, _MM_SHUFFLE(2, 0, 2, 0));
-    const __m256 ryz = _mm256_shuffle_ps(vy, vz, _MM_SHUFFLE(3, 1, 3, 1));
-    const __m256 rzx = _mm256_shuffle_ps(vz, vx, _MM_SHUFFLE(3, 1, 2, 0));
-    const __m256 r03 = _mm256_shuffle_ps(rxy, rzx, _MM_SHUFFLE(2, 0, 2, 0));
-    const __m256 r14 = _mm256_shuffle_ps(ryz, rxy, _MM_SHUFFLE(3, 1, 2, 0));
-    const __m256 r25 = _mm256_shuffle_ps(rzx, ryz, _MM_SHUFFLE(3, 1, 3, 1));
-    float* o = xyz + 3 * i;
-    _mm_storeu_ps(o, _mm256_castps256_ps128(r03));
-    _mm_storeu_ps(o + 4, _mm256_castps256_ps128(r14));
-    _mm_storeu_ps(o + 8, _mm256_castps256_ps128(r25));
-    _mm_storeu_ps(o + 12, _mm256_extractf128_ps(r03, 1));
-    _mm_storeu_ps(o + 16, _mm256_extractf128_ps(r14, 1));
-    _mm_storeu_ps(o + 20, _mm256_extractf128_ps(r25, 1));
-  }
-  interleave_points_plain(x + i, y + i, z + i, n - i, xyz + 3 * i);
+  write_back();
+  segment_scatter_plain(bins, n, labels, d, xyz, fb, sink, i);
 }
 
 // Eight pixels of `bin_row_avx2` as 32-bit bins.
@@ -256,8 +339,8 @@ MOTH_TARGET_AVX2 inline std::size_t pack_segments_avx2(const std::uint16_t* bins
   const __m256i none = _mm256_set1_epi32(-1);
   std::size_t k = 0, i = 0;
   for (; i + 8 <= n; i += 8) {
-    const __m256i b = _mm256_cvtepu16_epi32(
-        _mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + i)));
+    const __m256i b =
+        _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + i)));
     const __m256i c = _mm256_add_epi32(iota, _mm256_set1_epi32(static_cast<int>(i)));
     const __m256i cell = _mm256_add_epi32(_mm256_mullo_epi32(b, vn), c);
     const __m256i s = _mm256_i32gather_epi32(labels, cell, 4);
@@ -290,18 +373,17 @@ inline void backproject_packed(const float* d, const float* rx, const float* ry,
   backproject_packed_plain(d, rx, ry, rz, stride, col, n, fb, seg, x, y, z);
 }
 
-/// `segment_points_plain` with the fastest kernel available (the row width limit of
+/// `segment_scatter_plain` with the fastest kernel available (the row width limit of
 /// `pack_segments`); `skip` is the bin of invalid and floor pixels, whose labels are all −1.
-inline std::size_t segment_points(const std::uint16_t* bins, std::size_t n, std::uint16_t skip,
-                                  const std::int32_t* labels, const float* d, const float* xyz,
-                                  float fb, std::int32_t* seg, std::int32_t* col, float* x,
-                                  float* y, float* z) noexcept {
+inline void segment_scatter(const std::uint16_t* bins, std::size_t n, std::uint16_t skip,
+                            const std::int32_t* labels, const float* d, const float* xyz, float fb,
+                            const SegmentSink& sink) noexcept {
 #ifdef MOTH_SIMD_AVX2
   if (n < 32768 && simd_isa_available(SimdIsa::kAvx2)) {
-    return segment_points_avx2(bins, n, skip, labels, d, xyz, fb, seg, col, x, y, z);
+    return segment_scatter_avx2(bins, n, skip, labels, d, xyz, fb, sink);
   }
 #endif
-  return segment_points_plain(bins, n, labels, d, xyz, fb, seg, col, x, y, z);
+  segment_scatter_plain(bins, n, labels, d, xyz, fb, sink);
 }
 
 /// `interleave_points_plain` with the fastest kernel available.
