@@ -430,18 +430,21 @@ TEST(MadLifter, MatchesTheSortBasedReferenceOnLargeBoxes) {
 }
 
 // median_sampled (sample-bracketed selection, the lifters' path for large inputs) against
-// sorting, for values and deviations, including orders that defeat the systematic sample
-// (sorted, reversed, a period equal to the sample step: the bracket misses and the exact
-// fallback must answer) and the bracket kernels against each other.
+// sorting, for values and deviations, including sorted and reversed orders, a period equal to
+// the sample step, and values that defeat the sample (100 at every sampled index: the bracket
+// misses and the exact fallback must answer), and the bracket kernels against each other.
 TEST(OrderStatistics, MedianSampledEqualsTheSortedMedian) {
   std::mt19937 rng(13);
   std::uniform_real_distribution<float> uni(0.0f, 1.0f);
   moth::detail::OrderStatistics select;
   const std::size_t sizes[] = {2047, 2048, 2049, 4097, 9000, 20001};
   for (std::size_t n : sizes) {
-    for (int kind = 0; kind < 6; ++kind) {
+    for (int kind = 0; kind < 7; ++kind) {
       std::vector<float> v(n);
       const std::size_t step = n / 256;  // the sample's step (kSample = 256)
+      std::vector<bool> sampled(n, false);
+      for (std::size_t i = 0; i < 256; ++i)
+        sampled[moth::detail::OrderStatistics::sample_index(i, step)] = true;
       for (std::size_t i = 0; i < n; ++i) {
         float& x = v[i];
         switch (kind) {
@@ -449,7 +452,12 @@ TEST(OrderStatistics, MedianSampledEqualsTheSortedMedian) {
           case 1: x = std::round(uni(rng) * 5.0f) * 0.25f; break;
           case 2: x = static_cast<float>(i) * 0.001f; break;                 // sorted
           case 3: x = static_cast<float>(n - i) * 0.001f; break;             // reversed
-          case 4: x = i % step == step / 2 ? 100.0f : 1.0f + uni(rng); break;  // sample sees 100
+          case 4:
+            x = sampled[i] ? 100.0f : 1.0f + uni(rng);
+            break;  // the sample sees 100
+          case 5:
+            x = i % step == step / 2 ? 100.0f : 1.0f + uni(rng);
+            break;  // periodic
           default: x = uni(rng) < 0.6f ? 3.0f + 0.05f * uni(rng) : 9.0f * uni(rng); break;
         }
       }

@@ -506,20 +506,24 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
 }
 
 // The large-input sample of median_sampled (kLargeSample = 2048 values from kLargeSampled =
-// 65536 on: whole-image segments) against sorting, including orders that defeat the
-// systematic sample (sorted, a period equal to its step: the exact fallback answers).
+// 65536 on: whole-image segments) against sorting, including a sorted order, a period equal to
+// its step, and 100 at every sampled index (the bracket misses: the exact fallback answers).
 TEST(UDisparity, LargeSampleMedianEqualsTheSortedMedian) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<float> uni(0.0f, 1.0f);
   moth::detail::OrderStatistics select;
   for (const std::size_t n : {std::size_t{65535}, std::size_t{65536}, std::size_t{70001}}) {
-    for (int kind = 0; kind < 4; ++kind) {
+    for (int kind = 0; kind < 5; ++kind) {
       std::vector<float> v(n);
       const std::size_t step = n / 2048;
+      std::vector<bool> sampled(n, false);
+      for (std::size_t i = 0; i < 2048; ++i)
+        sampled[moth::detail::OrderStatistics::sample_index(i, step)] = true;
       for (std::size_t i = 0; i < n; ++i) {
         v[i] = kind == 0   ? 7.0f + 0.07f * (uni(rng) - 0.5f)
                : kind == 1 ? static_cast<float>(i) * 0.001f
                : kind == 2 ? (i % step == step / 2 ? 100.0f : 1.0f + uni(rng))
+               : kind == 3 ? (sampled[i] ? 100.0f : 1.0f + uni(rng))
                            : std::round(uni(rng) * 5.0f) * 0.25f;
       }
       const auto [lo, hi] = std::minmax_element(v.begin(), v.end());

@@ -368,12 +368,13 @@ class OrderStatistics {
 
   /// The median of `v[0, n)` (values in [`lo`, `hi`], finite), or with `deviation` the median
   /// of fl(|v[i] − `centre`|) (the MAD's; then in [`lo`, `hi`] too): the value `median_by`
-  /// gives, faster on large inputs (`n` ≥ `kSampled`). Ranks of a systematic sample of
-  /// `kSample` values (`kLargeSample` from `kLargeSampled` on) bracket the median's ranks (the
-  /// selection of Floyd and Rivest, "Expected time bounds for selection", 1975); one vectorised
-  /// pass counts the values below the bracket and packs those inside it (no histogram), and
-  /// only those are ranked. The bracket is checked: one that misses the ranks (rare; a matter
-  /// of speed only) falls back to `median_by`, so the result is always exact.
+  /// gives, faster on large inputs (`n` ≥ `kSampled`). Ranks of a stratified sample of
+  /// `kSample` values (`kLargeSample` from `kLargeSampled` on; `sample_index`) bracket the
+  /// median's ranks (the selection of Floyd and Rivest, "Expected time bounds for selection",
+  /// 1975); one vectorised pass counts the values below the bracket and packs those inside it
+  /// (no histogram), and only those are ranked. The bracket is checked: one that misses the
+  /// ranks (rare; a matter of speed only) falls back to `median_by`, so the result is always
+  /// exact.
   [[nodiscard]] float median_sampled(const float* v, std::size_t n, float lo, float hi,
                                      bool deviation = false, float centre = 0.0f) {
     const auto value = [v, deviation, centre](std::size_t i) {
@@ -391,10 +392,21 @@ class OrderStatistics {
   /// Inputs from this size on are bracketed by a sample (`median_sampled`).
   static constexpr std::size_t kSampled = 2048;
 
+  /// The index of `median_sampled`'s sample value i when it takes one value from each stratum
+  /// of `step` values (the input's size over the sample's): i · step plus an offset in [0,
+  /// step) that a Weyl sequence (the golden ratio's multiples) spreads over the stratum. A
+  /// fixed offset resonates with periodic orders (a U-disparity segment's points come row by
+  /// row; a row width near a multiple of the step samples one column) and the bracket misses.
+  [[nodiscard]] static constexpr std::size_t sample_index(std::size_t i,
+                                                          std::size_t step) noexcept {
+    const std::uint64_t u = static_cast<std::uint32_t>((i + 1) * 0x9E3779B9u);
+    return i * step + static_cast<std::size_t>((u * step) >> 32);
+  }
+
  private:
   // Values [lo, hi] likely to bracket ranks k0 ≤ k1 of the n ≥ kSampled values value(i): ranks
-  // of a systematic sample of s of them (kSample, or kLargeSample for n ≥ kLargeSampled),
-  // widened by 3.5 standard deviations of a sample quantile's rank (√s / 2).
+  // of a stratified sample of s of them (`sample_index`) (kSample, or kLargeSample for n ≥
+  // kLargeSampled), widened by 3.5 standard deviations of a sample quantile's rank (√s / 2).
   template <class ValueAt>
   [[nodiscard]] std::pair<float, float> sample_bracket(std::size_t n, const ValueAt& value,
                                                        std::size_t k0, std::size_t k1) {
@@ -406,7 +418,7 @@ class OrderStatistics {
     const std::size_t delta = large ? 80 : 28;  // ≥ 3.5 · √s / 2
     const std::size_t step = n / s;
     sample_.resize(s);
-    for (std::size_t i = 0; i < s; ++i) sample_[i] = value(i * step + step / 2);
+    for (std::size_t i = 0; i < s; ++i) sample_[i] = value(sample_index(i, step));
     const std::size_t r0 = k0 * s / n, r1 = k1 * s / n;
     const std::size_t lo = r0 > delta ? r0 - delta : 0, hi = std::min(s - 1, r1 + delta);
     const auto first = sample_.begin();
