@@ -132,6 +132,59 @@ TEST(BoxLiftPipeline, TracksTwoPeopleOfOneLabelAndADroneApart) {
   EXPECT_EQ(drones, 1);
 }
 
+// min_separation: a second, higher-scoring box on the upper part of one person (a detector's
+// head-and-shoulder duplicate) lifts 0.1 m beside the first across the world's up axis but 0.5 m
+// above it; the pair is one person, so only the higher-scoring box's detection is kept. A person
+// 1 m away and a box of another label on the same person are kept. 0 keeps every box.
+TEST(BoxLiftPipeline, MinSeparationKeepsOneDetectionPerObject) {
+  moth::test::LiftScene s = moth::test::small_scene();
+  s.camera_height = 0.0;
+  s.wall = 9.0;
+  const moth::test::Blob a{.z = 3.0, .x0 = -0.25, .x1 = 0.25, .y0 = -0.8, .y1 = 0.9};
+  const moth::test::Blob a_upper{.z = 3.0, .x0 = -0.05, .x1 = 0.25, .y0 = -0.8, .y1 = -0.2};
+  const moth::test::Blob b{.z = 3.0, .x0 = 0.75, .x1 = 1.25, .y0 = -0.8, .y1 = 0.9};
+  s.blobs = {a, b};
+  const moth::Image<float> depth = s.depth_image();
+  const std::vector<FrameDetection2D> boxes{{0, {box_of(s, a, 0.0), classes::kPerson, 0.5}},
+                                            {0, {box_of(s, a_upper, 0.0), classes::kPerson, 0.9}},
+                                            {0, {box_of(s, b, 0.0), classes::kPerson, 0.8}},
+                                            {0, {box_of(s, a_upper, 0.0), classes::kDrone, 0.7}}};
+  moth::BoxLiftParams params;
+  params.min_separation = 0.4;
+  BoxLiftPipeline pipeline(s.camera(), RecordedDetector(boxes), params);
+  const auto& f = pipeline.step(0, DepthOrDisparity::depth(depth.view()), camera_pose(), Timestamp{});
+  ASSERT_EQ(f.detections.size(), 3u);
+  ASSERT_EQ(f.lifts.size(), 3u);
+  EXPECT_EQ(f.box_detection, (std::vector<int>{-1, 0, 1, 2}));
+  EXPECT_DOUBLE_EQ(f.detections[0].score, 0.9);
+  EXPECT_DOUBLE_EQ(f.detections[1].score, 0.8);
+  EXPECT_EQ(f.detections[2].label, classes::kDrone);
+  for (std::size_t i = 0; i < 3; ++i) {  // each lift is its detection's
+    EXPECT_NEAR((camera_pose() * f.lifts[i].position - f.detections[i].position).norm(), 0.0, 1e-12);
+  }
+
+  // Without it every box is a detection; the suppressed pair is near across up, far along it.
+  BoxLiftPipeline all(s.camera(), RecordedDetector(boxes));
+  const auto& g = all.step(0, DepthOrDisparity::depth(depth.view()), camera_pose(), Timestamp{});
+  ASSERT_EQ(g.detections.size(), 4u);
+  EXPECT_EQ(g.box_detection, (std::vector<int>{0, 1, 2, 3}));
+  const Eigen::Vector3d d = g.detections[1].position - g.detections[0].position;
+  EXPECT_LT(d.head<2>().norm(), 0.4);
+  EXPECT_GT(d.norm(), 0.4);
+  // The same scene with up along world x (the optical axis): the pair is 0.5 m apart across it.
+  params.up = Eigen::Vector3d(2.0, 0.0, 0.0);
+  BoxLiftPipeline sideways(s.camera(), RecordedDetector(boxes), params);
+  EXPECT_EQ(sideways.step(0, DepthOrDisparity::depth(depth.view()), camera_pose(), Timestamp{}).detections.size(),
+            4u);
+
+  moth::BoxLiftParams bad;
+  bad.min_separation = -0.1;
+  EXPECT_THROW(bad.validate(), moth::InvalidArgument);
+  bad.min_separation = 0.4;
+  bad.up = Eigen::Vector3d::Zero();
+  EXPECT_THROW(bad.validate(), moth::InvalidArgument);
+}
+
 TEST(BoxLiftPipeline, LabelsScoresAndEmptyLiftsAreFilteredPerBox) {
   moth::test::LiftScene s = moth::test::small_scene();
   const moth::Image<float> depth = s.depth_image();

@@ -14,6 +14,9 @@
 ///     → 3D detections in the world frame: position T_world_camera · p; box the axis-aligned
 ///       (world axes) extent of the kept points; covariance from their spread,
 ///       `spread_scale · R Σ Rᵀ + min_sigma² I`; label and score of the 2D box
+///     → (with `min_separation` > 0) detections of one label closer than that across `up`
+///       are one object: only the highest-scoring one is kept (non-maximum suppression on the
+///       ground plane)
 ///     → (when the tracker's detections carry an appearance and the detector describes its
 ///       boxes, `detector.appearance(box index)`: each detection's appearance, e.g. HOG)
 ///     → Tracker  (`MultiObjectTracker` over `Detection<3>`; default
@@ -75,12 +78,27 @@ struct BoxLiftParams {
   /// Floor of the measurement σ, metres, finite and > 0 (keeps the covariance positive definite
   /// for flat or tiny objects).
   double min_sigma = 0.05;
+  /// Two detections of one label whose world positions are closer than this across `up` (their
+  /// distance in the plane perpendicular to it), metres, are one object: only the one of the
+  /// higher-scoring box is kept, the other box's `box_detection` is −1 (greedy non-maximum
+  /// suppression, highest score first, ties in box order). In [0, 100]; 0 (default, the UAV
+  /// study's pipeline): every lifted box is a detection. Objects standing on the ground cannot
+  /// share floor space, while a detector may box one object twice (a person's head and
+  /// shoulder); the distance is measured across `up` because the median of what each box
+  /// keeps lies at a different height on the same body. For people, about one shoulder breadth.
+  double min_separation = 0.0;
+  /// The world frame's up direction for `min_separation` (normalised here), finite, non-zero.
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
 
   /// Throws `InvalidArgument` naming the first field out of range.
   void validate() const {
     if (std::isnan(min_score)) raise_invalid("BoxLiftParams.min_score is NaN");
     require_in_range("BoxLiftParams.spread_scale", spread_scale, 0.0, 100.0);
     require_positive("BoxLiftParams.min_sigma", min_sigma);
+    require_in_range("BoxLiftParams.min_separation", min_separation, 0.0, 100.0);
+    if (!up.allFinite() || !(up.norm() > 0.0)) {
+      raise_invalid("BoxLiftParams.up = (", up.x(), ", ", up.y(), ", ", up.z(), ") must be finite and non-zero");
+    }
   }
 };
 
@@ -102,7 +120,8 @@ struct BasicBoxLiftFrame {
   std::vector<TrackT> tracks;      ///< Tracks the tracker reported (world frame).
   std::vector<Det> detections;     ///< This frame's 3D detections (world frame).
   std::vector<Detection2D> boxes;  ///< The detector's 2D boxes, all of them.
-  std::vector<int> box_detection;  ///< Detection index of each box, or -1 (not lifted).
+  /// Detection index of each box, or -1 (not lifted, or suppressed by `min_separation`).
+  std::vector<int> box_detection;
   std::vector<LiftResult> lifts;   ///< Each detection's lift, camera frame.
 };
 
@@ -236,6 +255,7 @@ class BoxLiftPipeline {
       out_.lifts.push_back(std::move(lift));
       spare_lifts_.pop_back();
     }
+    if (p_.min_separation > 0.0 && out_.detections.size() > 1) suppress_duplicates();
     const std::span<const TrackType> tracks(
         tracker_.step(std::span<const DetectionType>(out_.detections), t));
     out_.tracks.assign(tracks.begin(), tracks.end());
@@ -259,6 +279,49 @@ class BoxLiftPipeline {
     last_ = other.last_;
     steps_ = other.steps_;
     return std::move(*this);
+  }
+
+  // `min_separation` (see BoxLiftParams): greedy suppression over the detections by score
+  // (ties by index, which is box order), then the kept ones compacted in box order.
+  void suppress_duplicates() {
+    const std::size_t n = out_.detections.size();
+    const Eigen::Vector3d up = p_.up.normalized();
+    const double min_d2 = p_.min_separation * p_.min_separation;
+    order_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) order_[i] = static_cast<int>(i);
+    std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) {
+      return out_.detections[static_cast<std::size_t>(a)].score > out_.detections[static_cast<std::size_t>(b)].score;
+    });
+    keep_.assign(n, 1);
+    for (std::size_t x = 0; x < n; ++x) {
+      const auto i = static_cast<std::size_t>(order_[x]);
+      if (!keep_[i]) continue;
+      for (std::size_t y = x + 1; y < n; ++y) {
+        const auto j = static_cast<std::size_t>(order_[y]);
+        if (!keep_[j] || out_.detections[j].label != out_.detections[i].label) continue;
+        const Eigen::Vector3d d = out_.detections[j].position - out_.detections[i].position;
+        if ((d - d.dot(up) * up).squaredNorm() < min_d2) keep_[j] = 0;
+      }
+    }
+    remap_.assign(n, -1);
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!keep_[i]) continue;
+      remap_[i] = static_cast<int>(k);
+      if (k != i) {
+        out_.detections[k] = std::move(out_.detections[i]);
+        std::swap(out_.lifts[k], out_.lifts[i]);
+      }
+      ++k;
+    }
+    out_.detections.resize(k);
+    while (out_.lifts.size() > k) {
+      spare_lifts_.push_back(std::move(out_.lifts.back()));
+      out_.lifts.pop_back();
+    }
+    for (int& b : out_.box_detection) {
+      if (b >= 0) b = remap_[static_cast<std::size_t>(b)];
+    }
   }
 
   [[nodiscard]] bool tracked(ClassId label) const {
@@ -333,6 +396,8 @@ class BoxLiftPipeline {
   TrackerT tracker_;
   Frame out_;
   std::vector<LiftResult> spare_lifts_;  // recycled lifts (see `step`)
+  std::vector<int> order_, remap_;       // suppress_duplicates scratch
+  std::vector<char> keep_;
   bool started_ = false;
   Timestamp last_{};
   std::int64_t steps_ = 0;
