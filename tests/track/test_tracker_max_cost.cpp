@@ -12,6 +12,7 @@
 #include "moth/associate/cost.hpp"
 #include "moth/associate/distance_cost.hpp"
 #include "moth/associate/hungarian.hpp"
+#include "moth/core/timestamp.hpp"
 #include "moth/filter/constant_velocity.hpp"
 #include "moth/filter/kalman_filter.hpp"
 #include "moth/track/constant_velocity_tracker.hpp"
@@ -91,6 +92,36 @@ TEST(TrackerMaxCost, ConstantVelocityTrackerNeedsNoThreshold) {
   EXPECT_DOUBLE_EQ(t.max_cost(), chi_square_quantile(3, 0.999));
   auto g = make_ground_plane_tracker();
   EXPECT_DOUBLE_EQ(g.max_cost(), chi_square_quantile(2, 0.999));
+}
+
+// ConstantVelocityTrackerParams::add_log_det: a track confirmed on a steady walk (tight
+// prediction) and a tentative track born one frame ago beside it (velocity unknown: a wide
+// prediction). The next detection is 0.14 m off the steady track's prediction and 0.25 m off the
+// tentative track. By yᵀS⁻¹y alone the tentative track is the cheaper pair and takes it; priced
+// by the negative log-likelihood (+ ln det S) the steady track, which explains it far better,
+// keeps it.
+TEST(TrackerMaxCost, LogDetCostKeepsDetectionsWithTheWellPredictedTrack) {
+  const auto run = [](bool log_det) {
+    ConstantVelocityTrackerParams p;
+    p.add_log_det = log_det;
+    p.max_distance = 2.0;
+    ConstantVelocityTracker<2> tracker = make_constant_velocity_tracker<2>(p);
+    for (int k = 0; k < 10; ++k) {
+      std::vector<Detection2> dets{det(0.1 * k, 0.0)};
+      if (k == 9) dets.push_back(det(1.25, 0.3));  // the tentative track's first hit
+      (void)tracker.step(dets, Timestamp::from_seconds(0.1 * k));
+    }
+    EXPECT_EQ(tracker.num_live_tracks(), 2u);
+    EXPECT_DOUBLE_EQ(tracker.max_cost(), chi_square_quantile(2, p.gate_probability));  // unchanged
+    (void)tracker.step(std::vector<Detection2>{det(1.1, 0.1)}, Timestamp::from_seconds(1.0));
+    TrackId taker = kNoTrack;
+    for (const auto& t : tracker.tracks()) {
+      if (t.detection_index == 0) taker = t.id;
+    }
+    return taker;
+  };
+  EXPECT_EQ(run(false), 1);  // the tentative track (ids in birth order)
+  EXPECT_EQ(run(true), 0);   // the steady one
 }
 
 }  // namespace

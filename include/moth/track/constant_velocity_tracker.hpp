@@ -42,6 +42,17 @@ struct ConstantVelocityTrackerParams {
   double acceleration_psd = 1.0;    ///< White-noise acceleration PSD, m²/s³, in [0, 1e4].
   double gate_probability = 0.999;  ///< χ² gate of the Mahalanobis cost, in (0, 1).
   double max_distance = 0.8;        ///< Distance gate, m, > 0.
+  /// Price pairs by `yᵀ S⁻¹ y + ln det S` (`MahalanobisCost::Params::add_log_det`: the negative
+  /// log-likelihood of the detection under the track's prediction, up to a constant) instead of
+  /// `yᵀ S⁻¹ y` alone. Without the log-determinant a track whose prediction is uncertain (a
+  /// tentative track with its unknown initial velocity, one coasting through misses) prices
+  /// every detection in its wide gate low, so the assignment hands it detections that a
+  /// well-predicted track explains better; with it the pair costs are comparable across tracks
+  /// (the generalised statistical distance of global-nearest-neighbour assignment, Blackman &
+  /// Popoli, "Design and Analysis of Modern Tracking Systems", 1999). Off by
+  /// default (the HMD and UAV studies' cost). The gates are unchanged: χ² on `yᵀ S⁻¹ y`, and the
+  /// tracker's pair threshold stays the χ² quantile.
+  bool add_log_det = false;
   /// Tentative → confirmed after 2 hits in 3 frames; deleted after 15 misses (the HMD study's
   /// staleness), tentative tracks after two misses in a row.
   HitWindowLifecycle::Params lifecycle{.confirm_hits = 2,
@@ -82,7 +93,7 @@ template <int Dim, class A = HungarianAssociator>
   tp.per_label = params.per_label;
   const SumCost<MahalanobisCost, EuclideanCost> cost(
       {1.0, 0.0},
-      MahalanobisCost({.gate_probability = params.gate_probability, .add_log_det = false}),
+      MahalanobisCost({.gate_probability = params.gate_probability, .add_log_det = params.add_log_det}),
       EuclideanCost(params.max_distance));
   return ConstantVelocityTracker<Dim, A>(ConstantVelocity<Dim>(cv), cost, tp, std::move(associator),
                                          HitWindowLifecycle(params.lifecycle));
