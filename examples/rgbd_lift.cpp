@@ -27,7 +27,8 @@
 // Usage: rgbd_lift DATA_DIR OUT_DIR [--detector rgbd|hog|yolo] [--model FILE.onnx]
 //            [--yolo-input 640] [--rate-hz 10] [--hog-upscale 1]
 //            [--rgbd-min-score -1] [--gate-probability 0.999] [--max-distance 1.2]
-//            [--coast-seconds 0] [--lift-width 0.5] [--near-surface]
+//            [--coast-seconds 0] [--lift-width 0.5] [--near-surface] [--min-separation 0.4]
+//            [--no-log-det]
 //            [--appearance [--appearance-weight 10] [--appearance-max 0.9]
 //             [--appearance-update last|mean|ema] [--hog-window 32]] [--annotation FILE] [--quiet]
 // Exit codes: 0 ok, 1 bad calibration, input or output, 2 missing data.
@@ -91,6 +92,10 @@ int run(int argc, char** argv) {
   app.add_flag("--near-surface", o.lift.near_surface, "drop each box's depths beyond its near surface first");
   app.add_option("--lift-width", o.lift.lift_width_fraction, "middle part of each box's width that is lifted")
       ->check(CLI::Range(0.01, 1.0))->capture_default_str();
+  app.add_option("--min-separation", o.lift.min_separation, "lifted people closer than this on the floor, m, are one")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  bool no_log_det = false;
+  app.add_flag("--no-log-det", no_log_det, "price pairs by the Mahalanobis distance alone (no ln det S)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -108,6 +113,7 @@ int run(int argc, char** argv) {
                     : detector == "yolo" ? moth::RgbdLiftDetector::kYolo
                                          : moth::RgbdLiftDetector::kRgbd;
   o.lift.model = model;
+  if (no_log_det) o.lift.log_det_cost = false;
   o.lift.appearance_update = update == "last"   ? moth::RgbdAppearanceUpdate::kLast
                              : update == "mean" ? moth::RgbdAppearanceUpdate::kMean
                                                 : moth::RgbdAppearanceUpdate::kEma;

@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   app.add_flag("--appearance", appearance, "HOG + Hellinger appearance of the colour image in the association");
   std::string pipeline, detector, boxes, model, update;
   double hog_upscale = 0.0, rgbd_min_score = NAN, gate = 0.0, max_distance = 0.0, appearance_weight = -1.0;
-  double appearance_max = 0.0, coast_seconds = -1.0, lift_width = 0.0;
+  double appearance_max = 0.0, coast_seconds = -1.0, lift_width = 0.0, min_separation = -1.0;
   int yolo_input = 0, hog_window = 0;
   app.add_option("--pipeline", pipeline, "voxel (default) or lift")->check(CLI::IsMember({"voxel", "lift"}));
   app.add_option("--detector", detector,
@@ -98,6 +98,11 @@ int main(int argc, char** argv) {
   app.add_option("--max-distance", max_distance, "lift: distance gate, m")->check(CLI::Range(0.05, 10.0));
   app.add_option("--coast-seconds", coast_seconds, "lift: a missed confirmed track stays reported this long, s")
       ->check(CLI::Range(0.0, 10.0));
+  app.add_option("--min-separation", min_separation,
+                 "lift: lifted people closer than this on the floor, m, are one (0: off)")
+      ->check(CLI::Range(0.0, 10.0));
+  bool no_log_det = false;
+  app.add_flag("--no-log-det", no_log_det, "lift: price pairs by the Mahalanobis distance alone (no ln det S)");
   bool near_surface = false;
   app.add_flag("--near-surface", near_surface, "lift: drop each box's depths beyond its near surface first");
   app.add_option("--lift-width", lift_width, "lift: middle part of each box's width that is lifted, in (0, 1]")
@@ -155,6 +160,8 @@ int main(int argc, char** argv) {
   if (coast_seconds >= 0.0) o.lift.coast_seconds = coast_seconds;
   if (lift_width > 0.0) o.lift.lift_width_fraction = lift_width;
   if (near_surface) o.lift.near_surface = true;
+  if (min_separation >= 0.0) o.lift.min_separation = min_separation;
+  if (no_log_det) o.lift.log_det_cost = false;
   if (appearance_weight >= 0.0) o.appearance_weight = appearance_weight;
   if (appearance_max > 0.0) o.appearance_max = appearance_max;
   if (!update.empty()) {

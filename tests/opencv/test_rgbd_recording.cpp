@@ -520,6 +520,8 @@ TEST(RgbdConfig, PrintedConfigReadsBackToTheSameOptions) {
   o.lift.coast_seconds = 0.3;
   o.lift.lift_width_fraction = 0.75;
   o.lift.near_surface = true;
+  o.lift.log_det_cost = false;
+  o.lift.min_separation = 0.25;
   const std::string text = moth::rgbd_config_toml(o);
   const RgbdToolOptions back = moth::apply_rgbd_config(RgbdToolOptions{}, text, "printed");
   EXPECT_EQ(moth::rgbd_config_toml(back), text);
@@ -538,6 +540,8 @@ TEST(RgbdConfig, PrintedConfigReadsBackToTheSameOptions) {
   EXPECT_EQ(back.lift.coast_seconds, 0.3);
   EXPECT_EQ(back.lift.lift_width_fraction, 0.75);
   EXPECT_TRUE(back.lift.near_surface);
+  EXPECT_FALSE(back.lift.log_det_cost);
+  EXPECT_EQ(back.lift.min_separation, 0.25);
   // The defaults' config reads back to the defaults.
   EXPECT_EQ(moth::rgbd_config_toml(moth::apply_rgbd_config({}, moth::rgbd_config_toml(), "d")), moth::rgbd_config_toml());
 }
@@ -567,6 +571,7 @@ TEST(RgbdConfig, BadConfigsNameTheProblem) {
   EXPECT_NE(message("[lift]\nhog_window = 48\n").find("hog_window"), std::string::npos);
   EXPECT_NE(message("[lift]\ngate_probability = 1.0\n").find("gate_probability"), std::string::npos);
   EXPECT_NE(message("[lift]\nlift_width_fraction = 0.0\n").find("lift_width_fraction"), std::string::npos);
+  EXPECT_NE(message("[lift]\nmin_separation = -0.5\n").find("min_separation"), std::string::npos);
   EXPECT_NE(message("[lift]\ncoast_seconds = -1.0\n").find("coast_seconds"), std::string::npos);
 }
 

@@ -11,8 +11,10 @@
 ///   mapped into the depth image through the calibration's extrinsics at the depth of the
 ///   person in it (first at 2.5 m, then at the median depth of the box's torso region: the
 ///   middle third of its width, 20–60 % of its height), lifted by YOLO-MAD (eqs. 1–2, n = 15) on
-///   the depth image, tracked in 3D in the world frame (constant-velocity Kalman filter,
-///   Hungarian assignment per label, χ² and distance gates: `make_box_lift_tracker`), with the
+///   the depth image, one detection kept of people lifted closer than `min_separation` on the
+///   floor, tracked in 3D in the world frame (constant-velocity Kalman filter, Hungarian
+///   assignment per label, χ² and distance gates, pairs priced by the negative log-likelihood:
+///   `make_box_lift_tracker`), with the
 ///   humanoid study's HOG + Hellinger appearance when `appearance` is on. Rows are written for
 ///   confirmed tracks updated in that frame, at the lift's position (per-axis median of the
 ///   kept points); `tracks_mot.txt` holds their colour-image boxes (MOTChallenge 2D format,
@@ -39,8 +41,12 @@
 /// none, with dynamic voxels and track boxes); `montage.png`; `bev.png` (bird's-eye view: axes
 /// in metres, a 1 m scale bar, legend, the sensor's position and path); `overlay.mp4` through
 /// `cv::VideoWriter` when OpenCV has a video backend (the report says when not); the voxel
-/// pipeline also writes `clusters_sensor.csv`, the lift pipeline `tracks_mot.txt` (and its
-/// overlays show the detector's colour boxes, grey, and the tracks' boxes with ids). Part of
+/// pipeline also writes `clusters_sensor.csv`, the lift pipeline `tracks_mot.txt` and
+/// `detections_sensor.csv` (`frame,time,box,score,x1,y1,x2,y2,lifted,x,y,z,track_id,track_status`:
+/// every colour box of the frame, its colour pixels, lifted = 1 when it became a detection (0:
+/// not lifted, or dropped by `min_separation`), then its lift in the depth camera frame, m (NaN
+/// when none), and the live track it went to with its status after the frame, or −1 and `none`)
+/// (and its overlays show the detector's colour boxes, grey, and the tracks' boxes with ids). Part of
 /// the OpenCV build of `moth::tools` (`moth_tools_opencv`).
 
 #include <cstdint>
@@ -103,6 +109,24 @@ struct RgbdLiftOptions {
   /// 10 Hz) plus the lift's 0.1 m error is then past 0.8 m (of 0.8, 1.0, 1.2 and 1.5 only 1.2
   /// gave no false track on either half of rgbd-lab).
   double max_distance = 1.2;
+  /// Price track–detection pairs by the negative log-likelihood, `yᵀ S⁻¹ y + ln det S`
+  /// (`ConstantVelocityTrackerParams::add_log_det`), not `yᵀ S⁻¹ y` alone. true: a tentative
+  /// track (its velocity unknown) or one coasting through misses has a wide prediction and took
+  /// detections from the well-predicted track of the person they were on (rgbd-lab, with
+  /// `min_separation`: identity switches 9 → 6 on the full run; each half alone, false gives 0 /
+  /// 10, true 0 / 6, no false track either way).
+  bool log_det_cost = true;
+  /// Lifted people closer than this on the floor, m, in [0, 100], are one person: only the
+  /// higher-scoring box's detection is kept (`BoxLiftParams::min_separation`; 0: off). 0.4: two
+  /// adults side by side stand about a shoulder breadth apart (bideltoid breadth ≈ 0.40–0.46 m
+  /// in anthropometric surveys), PCL's people detector merges clusters whose centres are closer
+  /// than 0.4 m on the floor (`HeadBasedSubclustering::mergeClustersCloseInFloorCoordinates`),
+  /// while the RGB-D detector's head-based sub-clustering often boxes one person twice (head and
+  /// shoulder, their lifts 0.03–0.4 m apart on rgbd-lab; two people's lifts were never closer
+  /// than 0.56 m there). Not chosen on the recording; there each half alone gives no false
+  /// track, 22 → 0 unmatched track rows and 21 → 9 switches on the full run (with
+  /// `log_det_cost`: 6).
+  double min_separation = 0.4;
   /// A confirmed track missed by the detector stays reported this long, s, in [0, 10], at its
   /// filter's predicted position (0: only frames with a detection).
   double coast_seconds = 0.0;

@@ -73,6 +73,7 @@ void RgbdToolOptions::validate() const {
     raise_invalid("RgbdToolOptions.lift.gate_probability = ", lift.gate_probability, " must be in (0, 1)");
   }
   require_in_range("RgbdToolOptions.lift.max_distance", lift.max_distance, 1e-3, 100.0);
+  require_in_range("RgbdToolOptions.lift.min_separation", lift.min_separation, 0.0, 100.0);
   require_in_range("RgbdToolOptions.lift.coast_seconds", lift.coast_seconds, 0.0, 10.0);
   if (!(lift.lift_width_fraction > 0.0 && lift.lift_width_fraction <= 1.0)) {
     raise_invalid("RgbdToolOptions.lift.lift_width_fraction = ", lift.lift_width_fraction, " must be in (0, 1]");
@@ -166,6 +167,12 @@ std::string rgbd_config_toml(const RgbdToolOptions& o) {
        "# distance, m (1.2: a track often waits 2-3 frames for its next detection).\n"
     << "gate_probability = " << num(o.lift.gate_probability) << "\n"
     << "max_distance = " << num(o.lift.max_distance) << "\n"
+    << "# Price pairs by the negative log-likelihood (Mahalanobis + ln det S), so that tracks with\n"
+       "# a wide prediction (tentative, coasting) do not take other tracks' detections.\n"
+    << "log_det_cost = " << (o.lift.log_det_cost ? "true" : "false") << "\n"
+    << "# Lifted people closer than this on the floor, m, are one person (the higher-scoring box\n"
+       "# is kept; 0 = off). 0.4: about one shoulder breadth, PCL's cluster-merge distance.\n"
+    << "min_separation = " << num(o.lift.min_separation) << "\n"
     << "# A confirmed track the detector misses stays reported this long, s, at its predicted\n"
        "# position (0: only frames with a detection).\n"
     << "coast_seconds = " << num(o.lift.coast_seconds) << "\n"
@@ -265,6 +272,8 @@ RgbdToolOptions apply_rgbd_config(RgbdToolOptions o, std::string_view text, cons
   a.number("lift", "min_score", o.lift.min_score);
   a.number("lift", "gate_probability", o.lift.gate_probability);
   a.number("lift", "max_distance", o.lift.max_distance);
+  a.boolean("lift", "log_det_cost", o.lift.log_det_cost);
+  a.number("lift", "min_separation", o.lift.min_separation);
   a.number("lift", "coast_seconds", o.lift.coast_seconds);
   a.number("lift", "lift_width_fraction", o.lift.lift_width_fraction);
   a.boolean("lift", "near_surface", o.lift.near_surface);

@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -246,7 +249,7 @@ AppearanceTracker make_appearance_tracker(const RgbdToolOptions& o, const Consta
   tp.per_label = true;
   const AppearanceCostSum cost(
       {1.0, 0.0, o.appearance_weight},
-      MahalanobisCost({.gate_probability = params.gate_probability, .add_log_det = false}),
+      MahalanobisCost({.gate_probability = params.gate_probability, .add_log_det = params.add_log_det}),
       EuclideanCost(params.max_distance), AppearanceCost<>({.max_distance = o.appearance_max, .missing_distance = 0.5}));
   const AppearanceUpdateRule rule = o.lift.appearance_update == RgbdAppearanceUpdate::kLast ? AppearanceUpdateRule::kLast
                                     : o.lift.appearance_update == RgbdAppearanceUpdate::kMean
@@ -275,6 +278,35 @@ void draw_box3(cv::Mat& img, const Box3& box, const ColourToDepth& mapper, const
   cv::polylines(img, poly, true, colour, 1);
 }
 
+// `detections_sensor.csv` (see moth/tools/rgbd_recording.hpp): one row per colour box.
+constexpr std::string_view kDetectionCsvHeader =
+    "frame,time,box,score,x1,y1,x2,y2,lifted,x,y,z,track_id,track_status\n";
+
+template <class Frame, class TrackT>
+std::string detection_rows(std::int64_t frame, double time, const Frame& out, const std::vector<Detection2D>& colour_boxes,
+                           const std::vector<TrackT>& live) {
+  std::string rows;
+  char line[320];
+  for (std::size_t b = 0; b < colour_boxes.size(); ++b) {
+    const Box2& box = colour_boxes[b].box;
+    const int di = b < out.box_detection.size() ? out.box_detection[b] : -1;
+    Eigen::Vector3d p = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    long long id = -1;
+    std::string_view status = "none";
+    if (di >= 0) {
+      p = out.lifts[static_cast<std::size_t>(di)].position;
+      for (const TrackT& t : live) {
+        if (t.detection_index == di) id = static_cast<long long>(t.id), status = to_string(t.status);
+      }
+    }
+    std::snprintf(line, sizeof line, "%lld,%.6f,%zu,%.4f,%.1f,%.1f,%.1f,%.1f,%d,%.4f,%.4f,%.4f,%lld,%.*s\n",
+                  static_cast<long long>(frame), time, b, colour_boxes[b].score, box.min.x(), box.min.y(), box.max.x(),
+                  box.max.y(), di >= 0 ? 1 : 0, p.x(), p.y(), p.z(), id, static_cast<int>(status.size()), status.data());
+    rows += line;
+  }
+  return rows;
+}
+
 template <class Pipeline>
 RgbdToolReport track(Pipeline pipeline, FrameReader& frames, const RgbdToolOptions& o, RgbdToolReport& report,
                      const std::function<void(const RgbdProgress&)>& progress) {
@@ -282,9 +314,11 @@ RgbdToolReport track(Pipeline pipeline, FrameReader& frames, const RgbdToolOptio
   output::create_directories(o.out_dir);
   CsvTableWriter world_csv(o.out_dir / "tracks.csv"), sensor_csv(o.out_dir / "tracks_sensor.csv");
   CsvTableWriter mot(o.out_dir / kMotTableName, "");
+  CsvTableWriter detection_csv(o.out_dir / "detections_sensor.csv", kDetectionCsvHeader);
   report.files.push_back(o.out_dir / "tracks.csv");
   report.files.push_back(o.out_dir / "tracks_sensor.csv");
   report.files.push_back(o.out_dir / kMotTableName);
+  report.files.push_back(o.out_dir / "detections_sensor.csv");
   Pictures pictures(o, frames.rate());
   const double max_depth_units = o.max_depth / rec.calibration.depth_unit_m;
   std::map<TrackId, RgbdTrackSummary> summaries;
@@ -379,6 +413,7 @@ RgbdToolReport track(Pipeline pipeline, FrameReader& frames, const RgbdToolOptio
     world_csv.write(world_rows);
     sensor_csv.write(sensor_rows);
     mot.write(mot_rows);
+    detection_csv.write(detection_rows(index, loaded->csv_time, out, colour_boxes, pipeline.tracker().tracks()));
     pictures.bev.sensor_path.push_back(loaded->T_world_camera.translation().head<2>());
     pictures.bev.sensor_heading = (loaded->T_world_camera.linear() * Eigen::Vector3d::UnitZ()).head<2>();
     if (!img.empty()) {
@@ -422,6 +457,8 @@ RgbdToolReport run_rgbd_lift(const RgbdToolOptions& o, const std::function<void(
   tracker.gate_probability = o.lift.gate_probability;
   tracker.max_distance = o.lift.max_distance;
   tracker.lifecycle.report_coasting = o.lift.coast_seconds > 0.0;
+  tracker.add_log_det = o.lift.log_det_cost;
+  lift_params.min_separation = o.lift.min_separation;  // the world frame is z-up (floor z = 0)
   MadLifterParams mad;
   mad.near_surface = o.lift.near_surface;
   if (!o.appearance) {
