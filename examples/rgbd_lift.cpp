@@ -92,10 +92,13 @@ int run(int argc, char** argv) {
   app.add_flag("--near-surface", o.lift.near_surface, "drop each box's depths beyond its near surface first");
   app.add_option("--lift-width", o.lift.lift_width_fraction, "middle part of each box's width that is lifted")
       ->check(CLI::Range(0.01, 1.0))->capture_default_str();
-  app.add_option("--min-separation", o.lift.min_separation, "lifted people closer than this on the floor, m, are one")
-      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  app.add_option("--min-separation", o.lift.min_separation,
+                 "lifted people closer than this on the floor, m, are one")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   bool no_log_det = false;
-  app.add_flag("--no-log-det", no_log_det, "price pairs by the Mahalanobis distance alone (no ln det S)");
+  app.add_flag("--no-log-det", no_log_det,
+               "price pairs by the Mahalanobis distance alone (no ln det S)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

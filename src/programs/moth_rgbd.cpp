@@ -102,7 +102,8 @@ int main(int argc, char** argv) {
                  "lift: lifted people closer than this on the floor, m, are one (0: off)")
       ->check(CLI::Range(0.0, 10.0));
   bool no_log_det = false;
-  app.add_flag("--no-log-det", no_log_det, "lift: price pairs by the Mahalanobis distance alone (no ln det S)");
+  app.add_flag("--no-log-det", no_log_det,
+               "lift: price pairs by the Mahalanobis distance alone (no ln det S)");
   bool near_surface = false;
   app.add_flag("--near-surface", near_surface, "lift: drop each box's depths beyond its near surface first");
   app.add_option("--lift-width", lift_width, "lift: middle part of each box's width that is lifted, in (0, 1]")

@@ -152,7 +152,8 @@ TEST(BoxLiftPipeline, MinSeparationKeepsOneDetectionPerObject) {
   moth::BoxLiftParams params;
   params.min_separation = 0.4;
   BoxLiftPipeline pipeline(s.camera(), RecordedDetector(boxes), params);
-  const auto& f = pipeline.step(0, DepthOrDisparity::depth(depth.view()), camera_pose(), Timestamp{});
+  const auto& f =
+      pipeline.step(0, DepthOrDisparity::depth(depth.view()), camera_pose(), Timestamp{});
   ASSERT_EQ(f.detections.size(), 3u);
   ASSERT_EQ(f.lifts.size(), 3u);
   EXPECT_EQ(f.box_detection, (std::vector<int>{-1, 0, 1, 2}));
@@ -160,7 +161,8 @@ TEST(BoxLiftPipeline, MinSeparationKeepsOneDetectionPerObject) {
   EXPECT_DOUBLE_EQ(f.detections[1].score, 0.8);
   EXPECT_EQ(f.detections[2].label, classes::kDrone);
   for (std::size_t i = 0; i < 3; ++i) {  // each lift is its detection's
-    EXPECT_NEAR((camera_pose() * f.lifts[i].position - f.detections[i].position).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((camera_pose() * f.lifts[i].position - f.detections[i].position).norm(), 0.0,
+                1e-12);
   }
 
   // Without it every box is a detection; the suppressed pair is near across up, far along it.
@@ -174,7 +176,8 @@ TEST(BoxLiftPipeline, MinSeparationKeepsOneDetectionPerObject) {
   // The same scene with up along world x (the optical axis): the pair is 0.5 m apart across it.
   params.up = Eigen::Vector3d(2.0, 0.0, 0.0);
   BoxLiftPipeline sideways(s.camera(), RecordedDetector(boxes), params);
-  EXPECT_EQ(sideways.step(0, DepthOrDisparity::depth(depth.view()), camera_pose(), Timestamp{}).detections.size(),
+  EXPECT_EQ(sideways.step(0, DepthOrDisparity::depth(depth.view()), camera_pose(), Timestamp{})
+                .detections.size(),
             4u);
 
   moth::BoxLiftParams bad;

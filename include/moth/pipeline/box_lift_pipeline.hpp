@@ -97,7 +97,8 @@ struct BoxLiftParams {
     require_positive("BoxLiftParams.min_sigma", min_sigma);
     require_in_range("BoxLiftParams.min_separation", min_separation, 0.0, 100.0);
     if (!up.allFinite() || !(up.norm() > 0.0)) {
-      raise_invalid("BoxLiftParams.up = (", up.x(), ", ", up.y(), ", ", up.z(), ") must be finite and non-zero");
+      raise_invalid("BoxLiftParams.up = (", up.x(), ", ", up.y(), ", ", up.z(),
+                    ") must be finite and non-zero");
     }
   }
 };
@@ -290,7 +291,8 @@ class BoxLiftPipeline {
     order_.resize(n);
     for (std::size_t i = 0; i < n; ++i) order_[i] = static_cast<int>(i);
     std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) {
-      return out_.detections[static_cast<std::size_t>(a)].score > out_.detections[static_cast<std::size_t>(b)].score;
+      return out_.detections[static_cast<std::size_t>(a)].score >
+             out_.detections[static_cast<std::size_t>(b)].score;
     });
     keep_.assign(n, 1);
     for (std::size_t x = 0; x < n; ++x) {

@@ -36,18 +36,19 @@
 /// Outputs under `out_dir` (created): `tracks.csv` and `tracks_sensor.csv`
 /// (`frame,time,track_id,label,x,y,z`; world frame, and the depth camera's optical frame: x
 /// right, y down, z forward; metres; time in seconds: the recording's own timestamps (TUM), or
-/// frame / rate; z is the centre of the track's box, the floor (0) when it has none), written and flushed frame by frame so that what was written before an
-/// error stays valid; `overlay/%06d.png` (colour image, or the colourised depth when there is
-/// none, with dynamic voxels and track boxes); `montage.png`; `bev.png` (bird's-eye view: axes
-/// in metres, a 1 m scale bar, legend, the sensor's position and path); `overlay.mp4` through
-/// `cv::VideoWriter` when OpenCV has a video backend (the report says when not); the voxel
-/// pipeline also writes `clusters_sensor.csv`, the lift pipeline `tracks_mot.txt` and
-/// `detections_sensor.csv` (`frame,time,box,score,x1,y1,x2,y2,lifted,x,y,z,track_id,track_status`:
-/// every colour box of the frame, its colour pixels, lifted = 1 when it became a detection (0:
-/// not lifted, or dropped by `min_separation`), then its lift in the depth camera frame, m (NaN
-/// when none), and the live track it went to with its status after the frame, or −1 and `none`)
-/// (and its overlays show the detector's colour boxes, grey, and the tracks' boxes with ids). Part of
-/// the OpenCV build of `moth::tools` (`moth_tools_opencv`).
+/// frame / rate; z is the centre of the track's box, the floor (0) when it has none), written and
+/// flushed frame by frame so that what was written before an error stays valid; `overlay/%06d.png`
+/// (colour image, or the colourised depth when there is none, with dynamic voxels and track boxes);
+/// `montage.png`; `bev.png` (bird's-eye view: axes in metres, a 1 m scale bar, legend, the sensor's
+/// position and path); `overlay.mp4` through `cv::VideoWriter` when OpenCV has a video backend (the
+/// report says when not); the voxel pipeline also writes `clusters_sensor.csv`, the lift pipeline
+/// `tracks_mot.txt` and `detections_sensor.csv`
+/// (`frame,time,box,score,x1,y1,x2,y2,lifted,x,y,z,track_id,track_status`: every colour box of the
+/// frame, its colour pixels, lifted = 1 when it became a detection (0: not lifted, or dropped by
+/// `min_separation`), then its lift in the depth camera frame, m (NaN when none), and the live
+/// track it went to with its status after the frame, or −1 and `none`) (and its overlays show the
+/// detector's colour boxes, grey, and the tracks' boxes with ids). Part of the OpenCV build of
+/// `moth::tools` (`moth_tools_opencv`).
 
 #include <cstdint>
 #include <filesystem>

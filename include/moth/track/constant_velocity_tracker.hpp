@@ -93,7 +93,8 @@ template <int Dim, class A = HungarianAssociator>
   tp.per_label = params.per_label;
   const SumCost<MahalanobisCost, EuclideanCost> cost(
       {1.0, 0.0},
-      MahalanobisCost({.gate_probability = params.gate_probability, .add_log_det = params.add_log_det}),
+      MahalanobisCost(
+          {.gate_probability = params.gate_probability, .add_log_det = params.add_log_det}),
       EuclideanCost(params.max_distance));
   return ConstantVelocityTracker<Dim, A>(ConstantVelocity<Dim>(cv), cost, tp, std::move(associator),
                                          HitWindowLifecycle(params.lifecycle));
