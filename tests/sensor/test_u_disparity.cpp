@@ -463,42 +463,13 @@ TEST(UDisparity, RowKernelsMatchTheirPlainLoops) {
       }
       if (single == 0) k0 = total;
     }
-    // The ray-call path: packed first, then back-projected from the rays by column.
-    std::vector<std::int32_t> s0(n + 8), c0(n + 8), s1(n + 8), c1(n + 8);
-    std::vector<float> x0(n + 8), y0(n + 8), z0(n + 8), x1(n + 8), y1(n + 8), z1(n + 8);
-    const std::size_t p0 =
-        moth::detail::pack_segments_plain(b0.data(), n, labels.data(), s0.data(), c0.data());
-    const std::size_t p1 =
-        moth::detail::pack_segments_avx2(b0.data(), n, labels.data(), s1.data(), c1.data());
-    ASSERT_EQ(p0, p1);
-    for (std::size_t k = 0; k < p0; ++k) {
-      ASSERT_EQ(s0[k], s1[k]);
-      ASSERT_EQ(c0[k], c1[k]);
+    // The pixels stored are those of the definition: a segment's cell and a ray (z > 0).
+    std::size_t expected = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool seg = labels[static_cast<std::size_t>(b0[i]) * n + i] >= 0;
+      expected += seg && xyz[3 * i + 2] > 0.0f ? 1 : 0;
     }
-    moth::detail::backproject_packed_plain(d.data(), xyz.data(), xyz.data() + 1, xyz.data() + 2, 3,
-                                           c0.data(), p0, 63.0f, s0.data(), x0.data(), y0.data(),
-                                           z0.data());
-    moth::detail::backproject_packed_avx2(d.data(), xyz.data(), xyz.data() + 1, xyz.data() + 2, 3,
-                                          c1.data(), p1, 63.0f, s1.data(), x1.data(), y1.data(),
-                                          z1.data());
-    std::size_t kept = 0;
-    for (std::size_t k = 0; k < p0; ++k) {
-      ASSERT_EQ(s0[k], s1[k]) << "n " << n << " k " << k;
-      if (s0[k] < 0) continue;
-      ASSERT_EQ(std::bit_cast<std::uint32_t>(x0[k]), std::bit_cast<std::uint32_t>(x1[k]));
-      ASSERT_EQ(std::bit_cast<std::uint32_t>(y0[k]), std::bit_cast<std::uint32_t>(y1[k]));
-      ASSERT_EQ(std::bit_cast<std::uint32_t>(z0[k]), std::bit_cast<std::uint32_t>(z1[k]));
-      ++kept;
-    }
-    ASSERT_EQ(kept, k0);  // the same pixels as the one-pass kernel stores
-    std::vector<float> i0(3 * n), i1(3 * n);
-    moth::detail::interleave_points_plain(d.data(), xyz.data(), xyz.data() + n, n, i0.data());
-    moth::detail::interleave_points_avx2(d.data(), xyz.data(), xyz.data() + n, n, i1.data());
-    for (std::size_t k = 0; k < 3 * n; ++k) {
-      ASSERT_EQ(std::bit_cast<std::uint32_t>(i0[k]), std::bit_cast<std::uint32_t>(i1[k])) << k;
-    }
-    for (std::size_t k = 0; k < n; ++k)
-      ASSERT_EQ(std::bit_cast<std::uint32_t>(i0[3 * k]), std::bit_cast<std::uint32_t>(d[k]));
+    ASSERT_EQ(k0, expected) << "n " << n;
   }
 #else
   GTEST_SKIP() << "no AVX2 path in this build";

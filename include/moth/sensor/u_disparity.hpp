@@ -325,85 +325,42 @@ class UDisparityLifter {
       }
     }
     in_box_.assign(nseg, 0);
-    row_.resize(6 * cols + 24);
-    row_seg_.resize(cols + 8);
-    row_col_.resize(cols + 8);
     const int w = range.width();
     // z = f·B / d in float, as `DepthOrDisparity` decodes disparity.
     const float fbf = static_cast<float>(fb);
-    float *xs = all_x_.data(), *ys = all_y_.data(), *zs = all_z_.data();
     float* const* pts_base = pts_base_.data();
-    std::int32_t* const* pix_base = pix_base_.data();
-    std::size_t* fill = fill_.data();
-    const std::size_t* offsets = offsets_.data();
-    std::int32_t* in_box = in_box_.data();
-    const std::int32_t* labels = labels_.data();
-    // The row's rays (x, y, z arrays over its columns) and the packed pixels' points.
-    float *rx = row_.data(), *ry = rx + cols, *rz = ry + cols;
-    float *px = rz + cols, *py = px + cols + 8, *pz = py + cols + 8;
-    std::int32_t *rseg = row_seg_.data(), *rcol = row_col_.data();
+    // A camera without `ray_row`: each row's rays, from one `ray(u, v)` call a column, as
+    // packed x y z floats (the layout `ray_row` gives).
+    if constexpr (!ExposesRayRows<Camera>) ray_row_.resize(3 * cols + 24);
     for (int v = m.v0; v <= m.v1; ++v) {
       const float* row = rows_[static_cast<std::size_t>(v - g.v0)] + (m.u0 - g.u0);
       const std::uint16_t* bins = bin_.data() + static_cast<std::size_t>(v - m.v0) * cols;
       const bool row_in_box = box && v >= box->v0 && v <= box->v1;
-      const int bu0 = box ? box->u0 - m.u0 : 0, bu1 = box ? box->u1 - m.u0 : -1;
-      const std::int32_t base = v * w + m.u0;
+      const float* r = nullptr;  // x, y, z of each column's ray
       if constexpr (ExposesRayRows<Camera>) {
-        // The row's segment pixels and their points in one pass over the camera's rays,
-        // stored straight to their segments.
-        const float* r = camera.ray_row(v)[m.u0].data();  // x, y, z of each column
-        const detail::SegmentSink sink{xs,
-                                       ys,
-                                       zs,
-                                       fill,
-                                       offsets,
-                                       keep ? pts_base : nullptr,
-                                       pix_base,
-                                       base,
-                                       in_box,
-                                       row_in_box ? bu0 : 1,
-                                       row_in_box ? bu1 : 0};
-        detail::segment_scatter(bins, cols, skip, labels, row, r, fbf, sink);
+        r = camera.ray_row(v)[m.u0].data();
       } else {
-        std::size_t n = 0;
-        // The row's segment pixels, packed without a branch; the row's rays; then the packed
-        // pixels' points in lanes (a pixel without a ray, z ≤ 0, gets segment −1 and is
-        // skipped when scattered).
-        n = detail::pack_segments(bins, cols, labels, rseg, rcol);
-        if (n == 0) continue;
+        float* o = ray_row_.data();
         for (std::size_t i = 0; i < cols; ++i) {
-          const Eigen::Vector3f r = camera.ray(m.u0 + static_cast<int>(i), v);
-          rx[i] = r.x(), ry[i] = r.y(), rz[i] = r.z();
+          const Eigen::Vector3f ray = camera.ray(m.u0 + static_cast<int>(i), v);
+          o[3 * i] = ray.x(), o[3 * i + 1] = ray.y(), o[3 * i + 2] = ray.z();
         }
-        detail::backproject_packed(row, rx, ry, rz, 1, rcol, n, fbf, rseg, px, py, pz);
-        // Copied to their segments a run at a time (a row crosses few segments: runs are long).
-        for (std::size_t j = 0; j < n;) {
-          const std::int32_t s = rseg[j];
-          if (s < 0) {
-            ++j;
-            continue;
-          }
-          std::size_t e = j + 1;
-          while (e < n && rseg[e] == s) ++e;
-          const std::size_t len = e - j, at = fill[s];
-          std::copy_n(px + j, len, xs + at);
-          std::copy_n(py + j, len, ys + at);
-          std::copy_n(pz + j, len, zs + at);
-          if (keep) {
-            float* pts = pts_base[s] + 3 * (at - offsets[s]);
-            std::int32_t* pixels = pix_base[s] + (at - offsets[s]);
-            detail::interleave_points(px + j, py + j, pz + j, len, pts);
-            for (std::size_t t = 0; t < len; ++t) pixels[t] = base + rcol[j + t];
-          }
-          if (row_in_box) {
-            std::int32_t boxed = 0;
-            for (std::size_t t = j; t < e; ++t) boxed += rcol[t] >= bu0 && rcol[t] <= bu1 ? 1 : 0;
-            in_box[s] += boxed;
-          }
-          fill[s] = at + len;
-          j = e;
-        }
+        r = o;
       }
+      // The row's segment pixels and their points in one pass, stored straight to their
+      // segments.
+      const detail::SegmentSink sink{all_x_.data(),
+                                     all_y_.data(),
+                                     all_z_.data(),
+                                     fill_.data(),
+                                     offsets_.data(),
+                                     keep ? pts_base : nullptr,
+                                     pix_base_.data(),
+                                     v * w + m.u0,
+                                     in_box_.data(),
+                                     row_in_box ? box->u0 - m.u0 : 1,
+                                     row_in_box ? box->u1 - m.u0 : 0};
+      detail::segment_scatter(bins, cols, skip, labels_.data(), row, r, fbf, sink);
     }
 
     // Step 4: one result per segment large enough, most pixels first.
@@ -568,8 +525,8 @@ class UDisparityLifter {
   std::vector<float> disp_;         // decoded disparity of region g (not for float disparity)
   std::vector<const float*> rows_;  // each row of region g: disp_'s or the input's
   std::vector<std::uint16_t> bin_;  // pass 2's bin of each pixel of region m (bins_: none)
-  std::vector<float> row_;          // pass 3's row: rays by column, packed points
-  std::vector<std::int32_t> row_seg_, row_col_, vrow_;
+  std::vector<float> ray_row_;      // pass 3's row of rays for a camera without `ray_row`
+  std::vector<std::int32_t> vrow_;
   // Per segment (label order): the buffers its points and pixels are written to.
   std::vector<std::vector<Eigen::Vector3f>> pool_points_;
   std::vector<std::vector<std::int32_t>> pool_pixels_;

@@ -15,28 +15,6 @@
 
 namespace moth::detail {
 
-/// Back-projection of packed pixels from a row's rays: for each of the `n` pixels k at column
-/// i = `col[k]`, with disparity `d[i]` (pixels) and ray (`rx[s·i]`, `ry[s·i]`, `rz[s·i]`), s =
-/// `stride` (1 for three arrays, 3 for packed xyz rays), z = `fb` / d and (x, y) = (rx, ry) ·
-/// (z / rz); a pixel without a ray (rz ≤ 0 or NaN) gets `seg[k]` =
-/// −1. Pixels with d ≤ 0 get meaningless values.
-inline void backproject_packed_plain(const float* d, const float* rx, const float* ry,
-                                     const float* rz, int stride, const std::int32_t* col,
-                                     std::size_t n, float fb, std::int32_t* seg, float* x, float* y,
-                                     float* z) noexcept {
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t c = static_cast<std::size_t>(col[k]);
-    const std::size_t i = c * static_cast<std::size_t>(stride);
-    const float zi = fb / d[c];
-    const float r = rz[i];
-    const float sc = zi / r;
-    x[k] = rx[i] * sc;
-    y[k] = ry[i] * sc;
-    z[k] = zi;
-    seg[k] = r > 0.0f ? seg[k] : -1;
-  }
-}
-
 /// The disparity bin of each of the `n` disparities `d[i]` of one row, or `skip` for a pixel
 /// that is invalid (not in (0, `max_d`): NaN, ≤ 0, too large) or on the floor (|d − `floor_d`|
 /// ≤ `tol`): bin = int(d · `inv_bin`) (at most `skip` − 1, should d · inv_bin round up to the
@@ -48,30 +26,6 @@ inline void bin_row_plain(const float* d, std::size_t n, float inv_bin, float ma
     const bool keep = di > 0.0f && di < max_d && !(std::abs(di - floor_d) <= tol);
     const int b = std::min(static_cast<int>(di * inv_bin), skip - 1);
     bins[i] = keep ? static_cast<std::uint16_t>(b) : skip;
-  }
-}
-
-/// The segment pixels of one row: for i in [0, `n`), s = `labels[bins[i] · n + i]` (the
-/// (column, bin) cell's segment, < 0 for none); the pixels with s ≥ 0 are packed, in order, as
-/// `seg[k]` = s and `col[k]` = i. Returns their count. `seg` and `col` hold `n` + 8 values.
-inline std::size_t pack_segments_plain(const std::uint16_t* bins, std::size_t n,
-                                       const std::int32_t* labels, std::int32_t* seg,
-                                       std::int32_t* col) noexcept {
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < n; ++i) {  // packed without a branch
-    const std::int32_t s = labels[static_cast<std::size_t>(bins[i]) * n + i];
-    seg[k] = s;
-    col[k] = static_cast<std::int32_t>(i);
-    k += s >= 0 ? 1 : 0;
-  }
-  return k;
-}
-
-/// The `n` points (`x[i]`, `y[i]`, `z[i]`) written as packed x y z triples to `xyz` (3n floats).
-inline void interleave_points_plain(const float* x, const float* y, const float* z, std::size_t n,
-                                    float* xyz) noexcept {
-  for (std::size_t i = 0; i < n; ++i) {
-    xyz[3 * i] = x[i], xyz[3 * i + 1] = y[i], xyz[3 * i + 2] = z[i];
   }
 }
 
@@ -111,9 +65,8 @@ inline void sink_pixel(const SegmentSink& sink, std::int32_t s, std::int32_t col
 /// The segment pixels of one row and their points in one pass, written straight to their
 /// segments (`SegmentSink`), from column `first` on: for i in [first, `n`), s =
 /// `labels[bins[i] · n + i]` (the (column, bin) cell's segment, < 0 for none) and, for s ≥ 0,
-/// z = `fb` / `d[i]` and (x, y) = (`xyz[3i]`, `xyz[3i + 1]`) · (z / `xyz[3i + 2]`), the
-/// expressions of `backproject_packed_plain`; pixels without a ray (ray z ≤ 0 or NaN) are left
-/// out. The same pixels in the same order as `pack_segments_plain` + `backproject_packed_plain`.
+/// z = `fb` / `d[i]` and (x, y) = (`xyz[3i]`, `xyz[3i + 1]`) · (z / `xyz[3i + 2]`); pixels
+/// without a ray (ray z ≤ 0 or NaN) are left out.
 inline void segment_scatter_plain(const std::uint16_t* bins, std::size_t n,
                                   const std::int32_t* labels, const float* d, const float* xyz,
                                   float fb, const SegmentSink& sink,
@@ -130,31 +83,6 @@ inline void segment_scatter_plain(const std::uint16_t* bins, std::size_t n,
 }
 
 #ifdef MOTH_SIMD_AVX2
-MOTH_TARGET_AVX2 inline void backproject_packed_avx2(const float* d, const float* rx,
-                                                     const float* ry, const float* rz, int stride,
-                                                     const std::int32_t* col, std::size_t n,
-                                                     float fb, std::int32_t* seg, float* x,
-                                                     float* y, float* z) noexcept {
-  const __m256 vfb = _mm256_set1_ps(fb);
-  const __m256i none = _mm256_set1_epi32(-1);
-  const __m256i vs = _mm256_set1_epi32(stride);
-  std::size_t k = 0;
-  for (; k + 8 <= n; k += 8) {
-    const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(col + k));
-    const __m256i i = _mm256_mullo_epi32(c, vs);
-    const __m256 zi = _mm256_div_ps(vfb, _mm256_i32gather_ps(d, c, 4));
-    const __m256 r = _mm256_i32gather_ps(rz, i, 4);
-    const __m256 sc = _mm256_div_ps(zi, r);
-    _mm256_storeu_ps(x + k, _mm256_mul_ps(_mm256_i32gather_ps(rx, i, 4), sc));
-    _mm256_storeu_ps(y + k, _mm256_mul_ps(_mm256_i32gather_ps(ry, i, 4), sc));
-    _mm256_storeu_ps(z + k, zi);
-    const __m256i ok = _mm256_castps_si256(_mm256_cmp_ps(r, _mm256_setzero_ps(), _CMP_GT_OQ));
-    const __m256i s = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(seg + k));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(seg + k), _mm256_blendv_epi8(none, s, ok));
-  }
-  backproject_packed_plain(d, rx, ry, rz, stride, col + k, n - k, fb, seg + k, x + k, y + k, z + k);
-}
-
 // x, y and z of the eight packed rays at `p` (24 floats, x y z x y z ...): the 128-bit
 // quarters of pixels 0–3 and 4–7 side by side, then five shuffles.
 MOTH_TARGET_AVX2 inline void deinterleave_rays_avx2(const float* p, __m256& x, __m256& y,
@@ -188,17 +116,6 @@ MOTH_TARGET_AVX2 inline void interleave_eight_avx2(__m256 vx, __m256 vy, __m256 
   _mm_storeu_ps(o + 12, _mm256_extractf128_ps(r03, 1));
   _mm_storeu_ps(o + 16, _mm256_extractf128_ps(r14, 1));
   _mm_storeu_ps(o + 20, _mm256_extractf128_ps(r25, 1));
-}
-
-// `interleave_points_plain`, eight points at a time.
-MOTH_TARGET_AVX2 inline void interleave_points_avx2(const float* x, const float* y, const float* z,
-                                                    std::size_t n, float* xyz) noexcept {
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    interleave_eight_avx2(_mm256_loadu_ps(x + i), _mm256_loadu_ps(y + i), _mm256_loadu_ps(z + i),
-                          xyz + 3 * i);
-  }
-  interleave_points_plain(x + i, y + i, z + i, n - i, xyz + 3 * i);
 }
 
 // `segment_scatter_plain`, eight pixels at a time: the cells' labels gathered, every pixel
@@ -329,52 +246,12 @@ MOTH_TARGET_AVX2 inline void bin_row_avx2(const float* d, std::size_t n, float i
   bin_row_plain(d + i, n - i, inv_bin, max_d, floor_d, tol, skip, bins + i);
 }
 
-MOTH_TARGET_AVX2 inline std::size_t pack_segments_avx2(const std::uint16_t* bins, std::size_t n,
-                                                       const std::int32_t* labels,
-                                                       std::int32_t* seg,
-                                                       std::int32_t* col) noexcept {
-  const auto& kPack = pack_lanes();
-  const __m256i vn = _mm256_set1_epi32(static_cast<int>(n));
-  const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const __m256i none = _mm256_set1_epi32(-1);
-  std::size_t k = 0, i = 0;
-  for (; i + 8 <= n; i += 8) {
-    const __m256i b =
-        _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + i)));
-    const __m256i c = _mm256_add_epi32(iota, _mm256_set1_epi32(static_cast<int>(i)));
-    const __m256i cell = _mm256_add_epi32(_mm256_mullo_epi32(b, vn), c);
-    const __m256i s = _mm256_i32gather_epi32(labels, cell, 4);
-    const int mask = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(s, none)));
-    const __m256i perm = _mm256_loadu_si256(
-        reinterpret_cast<const __m256i*>(kPack[static_cast<std::size_t>(mask)].data()));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(seg + k), _mm256_permutevar8x32_epi32(s, perm));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(col + k), _mm256_permutevar8x32_epi32(c, perm));
-    k += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(mask)));
-  }
-  for (; i < n; ++i) {
-    const std::int32_t s = labels[static_cast<std::size_t>(bins[i]) * n + i];
-    seg[k] = s;
-    col[k] = static_cast<std::int32_t>(i);
-    k += s >= 0 ? 1 : 0;
-  }
-  return k;
-}
 #endif
 
-/// `backproject_packed_plain` with the fastest kernel available.
-inline void backproject_packed(const float* d, const float* rx, const float* ry, const float* rz,
-                               int stride, const std::int32_t* col, std::size_t n, float fb,
-                               std::int32_t* seg, float* x, float* y, float* z) noexcept {
-#ifdef MOTH_SIMD_AVX2
-  if (simd_isa_available(SimdIsa::kAvx2)) {
-    return backproject_packed_avx2(d, rx, ry, rz, stride, col, n, fb, seg, x, y, z);
-  }
-#endif
-  backproject_packed_plain(d, rx, ry, rz, stride, col, n, fb, seg, x, y, z);
-}
-
-/// `segment_scatter_plain` with the fastest kernel available (the row width limit of
-/// `pack_segments`); `skip` is the bin of invalid and floor pixels, whose labels are all −1.
+/// `segment_scatter_plain` with the fastest kernel available; `skip` is the bin of invalid and
+/// floor pixels, whose labels are all −1. The gather's 32-bit cell indices need (bins + 1) · n
+/// < 2^31, which `UDisparityParams` (at most 65535 bins) and image widths under 32768 give;
+/// wider rows take the plain loop.
 inline void segment_scatter(const std::uint16_t* bins, std::size_t n, std::uint16_t skip,
                             const std::int32_t* labels, const float* d, const float* xyz, float fb,
                             const SegmentSink& sink) noexcept {
@@ -386,15 +263,6 @@ inline void segment_scatter(const std::uint16_t* bins, std::size_t n, std::uint1
   segment_scatter_plain(bins, n, labels, d, xyz, fb, sink);
 }
 
-/// `interleave_points_plain` with the fastest kernel available.
-inline void interleave_points(const float* x, const float* y, const float* z, std::size_t n,
-                              float* xyz) noexcept {
-#ifdef MOTH_SIMD_AVX2
-  if (simd_isa_available(SimdIsa::kAvx2)) return interleave_points_avx2(x, y, z, n, xyz);
-#endif
-  interleave_points_plain(x, y, z, n, xyz);
-}
-
 /// `bin_row_plain` with the fastest kernel available.
 inline void bin_row(const float* d, std::size_t n, float inv_bin, float max_d, float floor_d,
                     float tol, std::uint16_t skip, std::uint16_t* bins) noexcept {
@@ -404,20 +272,6 @@ inline void bin_row(const float* d, std::size_t n, float inv_bin, float max_d, f
   }
 #endif
   bin_row_plain(d, n, inv_bin, max_d, floor_d, tol, skip, bins);
-}
-
-/// `pack_segments_plain` with the fastest kernel available. The gather's 32-bit cell indices
-/// need (bins + 1) · n < 2^31, which `UDisparityParams` (at most 65535 bins) and image widths
-/// under 32768 give; wider rows take the plain loop.
-inline std::size_t pack_segments(const std::uint16_t* bins, std::size_t n,
-                                 const std::int32_t* labels, std::int32_t* seg,
-                                 std::int32_t* col) noexcept {
-#ifdef MOTH_SIMD_AVX2
-  if (n < 32768 && simd_isa_available(SimdIsa::kAvx2)) {
-    return pack_segments_avx2(bins, n, labels, seg, col);
-  }
-#endif
-  return pack_segments_plain(bins, n, labels, seg, col);
 }
 
 }  // namespace moth::detail
